@@ -1,0 +1,25 @@
+"""Aerodynamic models behind one interface: lumped drag now, the vortex method next.
+
+See :class:`parachute_env.aero.base.Aerodynamics`. ``make_aero(name, params)`` builds one.
+"""
+
+from __future__ import annotations
+
+from ..errors import InvalidParameterError
+from .base import Aerodynamics, AeroLoads, Kinematics
+from .lumped import LumpedDrag
+
+__all__ = ["AERO_MODELS", "AeroLoads", "Aerodynamics", "Kinematics", "LumpedDrag", "make_aero"]
+
+AERO_MODELS = {"lumped": LumpedDrag}
+
+
+def make_aero(aero, params, **kwargs) -> Aerodynamics:
+    """An aerodynamic model from its name (``"lumped"``) or an Aerodynamics instance."""
+    if isinstance(aero, Aerodynamics):
+        return aero
+    try:
+        cls = AERO_MODELS[aero]
+    except (KeyError, TypeError):
+        raise InvalidParameterError("aero", aero, f"must be one of {sorted(AERO_MODELS)}") from None
+    return cls(params, **kwargs)

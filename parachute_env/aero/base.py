@@ -1,0 +1,112 @@
+"""The interface between the mechanics (:class:`parachute_env.simulator.Simulator`) and an
+aerodynamic model.
+
+Each macro step of the simulator (Sec. V) integrates the rigid-body ODE with the loads of
+the last :class:`AeroLoads`, updates the rod's shape with the tensions and the pressure load,
+then calls :meth:`Aerodynamics.advance` with the new geometry and body velocities. The model
+returns the loads for the next step.
+"""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..physics.canopy import CanopyShape
+
+__all__ = ["AeroLoads", "Aerodynamics", "Kinematics"]
+
+
+@dataclass(frozen=True)
+class Kinematics:
+    """Geometry and motion of the canopy handed to an aerodynamic model (SI units).
+
+    Attributes
+    ----------
+    time : float
+        s.
+    shape : CanopyShape
+        Current rod shape in the body frame.
+    previous_shape : CanopyShape
+        Shape at the previous call (equal to ``shape`` at reset); with ``dt`` it gives the
+        deformation velocity.
+    position : ndarray (2,)
+        Position of O, m.
+    velocity : ndarray (2,)
+        Velocity of O, m/s.
+    pitch : float
+        psi, rad.
+    pitch_rate : float
+        rad/s.
+    wind : ndarray (2,)
+        Steady wind, m/s. The free stream seen by the canopy is wind - velocity.
+    """
+
+    time: float
+    shape: CanopyShape
+    previous_shape: CanopyShape
+    position: np.ndarray
+    velocity: np.ndarray
+    pitch: float
+    pitch_rate: float
+    wind: np.ndarray
+
+    @property
+    def free_stream(self) -> np.ndarray:
+        """Velocity of the air relative to O, inertial axes, m/s: wind - V."""
+        return self.wind - self.velocity
+
+
+@dataclass(frozen=True)
+class AeroLoads:
+    """Aerodynamic loads frozen for the next ODE step (3D values, SI units).
+
+    The ODE applies D = q drag_area along the free stream, F_L = q lift_area at +90 degrees
+    (counter-clockwise) from it, and M_fs = q moment_volume about O, with
+    q = rho_A |wind - V|^2 / 2 evaluated at every stage.
+
+    Attributes
+    ----------
+    drag_area : float
+        C_D A_h, m^2.
+    lift_area : float
+        C_L A_v, m^2.
+    moment_volume : float
+        C_M A_h c, m^3.
+    drag_coefficient : float
+        3D C_D (dimensionless).
+    lift_coefficient : float
+        3D C_L.
+    projected_area : float
+        A_h, m^2.
+    normal_load : tuple of two ndarrays or None
+        Pressure load per node of half 1 and half 2, N/m, each positive along the left normal
+        of its half as traversed from O (Eq. 29). None: no load on the rod.
+    extras : dict
+        Model-specific diagnostics (2D coefficients, vortex count, ...).
+    """
+
+    drag_area: float
+    lift_area: float = 0.0
+    moment_volume: float = 0.0
+    drag_coefficient: float = 0.0
+    lift_coefficient: float = 0.0
+    projected_area: float = 0.0
+    normal_load: tuple[np.ndarray, np.ndarray] | None = None
+    extras: dict = field(default_factory=dict)
+
+
+class Aerodynamics(ABC):
+    """An aerodynamic model for the simulator."""
+
+    name = "base"
+
+    @abstractmethod
+    def reset(self, kinematics: Kinematics) -> AeroLoads:
+        """Start from the initial geometry and motion; return the first loads."""
+
+    @abstractmethod
+    def advance(self, dt: float, kinematics: Kinematics) -> AeroLoads:
+        """Advance the model by dt (s) to the new geometry and motion; return the new loads."""

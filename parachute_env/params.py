@@ -1,0 +1,270 @@
+"""Physical parameters, solver options and initial conditions (SI units throughout).
+
+All classes are frozen dataclasses validated in ``__post_init__``; an invalid value raises
+:class:`parachute_env.errors.InvalidParameterError`, which names the field and the value.
+
+The paper's two reference simulations (Sec. V) are available through :func:`paper_params`
+and :func:`paper_initial_state`.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, fields, replace
+
+from .errors import InvalidParameterError
+
+__all__ = [
+    "InitialState",
+    "ParachuteParams",
+    "SolverOptions",
+    "paper_initial_state",
+    "paper_params",
+]
+
+
+def _check_finite(name: str, value: float) -> float:
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise InvalidParameterError(name, value, "must be a real number") from None
+    if not math.isfinite(v):
+        raise InvalidParameterError(name, value, "must be finite")
+    return v
+
+
+def _check_positive(name: str, value: float) -> float:
+    v = _check_finite(name, value)
+    if v <= 0.0:
+        raise InvalidParameterError(name, value, "must be > 0")
+    return v
+
+
+def _check_nonnegative(name: str, value: float) -> float:
+    v = _check_finite(name, value)
+    if v < 0.0:
+        raise InvalidParameterError(name, value, "must be >= 0")
+    return v
+
+
+def _check_vector(name: str, value, length: int = 2) -> tuple[float, ...]:
+    try:
+        items = tuple(value)
+    except TypeError:
+        raise InvalidParameterError(name, value,
+                                    f"must be a sequence of {length} numbers") from None
+    if len(items) != length:
+        raise InvalidParameterError(name, value, f"must have {length} components")
+    return tuple(_check_finite(f"{name}[{i}]", x) for i, x in enumerate(items))
+
+
+@dataclass(frozen=True)
+class ParachuteParams:
+    """Physical parameters of the rod-cord-cargo system and of the air.
+
+    Defaults are those of the paper's simulation 1 (Sec. V).
+
+    Attributes
+    ----------
+    rod_length : float
+        L, length of the whole rod (the canopy cross-section), m.
+    rod_density : float
+        rho, linear density of the rod, kg/m.
+    young_modulus : float
+        The paper's E = 1000 "Newton/kg"; multiplied by the half rod's moment of inertia about O,
+        rho (L/2)^3 / 3 in kg m^2, it gives the bending stiffness in N m^2 (model notes).
+    bending_stiffness : float or None
+        B = E I, N m^2. ``None`` (default) derives it from ``young_modulus`` as above
+        (4.8e6 N m^2 for the paper's values).
+    cord_rest_length : float
+        h0, natural length of each elastic cord, m.
+    cord_stiffness : float
+        k, elastic constant of each cord, N/m.
+    cord_damping : float
+        c, viscous damping of each cord while taut, N s/m (default 0).
+    cargo_mass : float
+        m_c, kg.
+    air_density : float
+        rho_A, kg/m^3. Zero is allowed (vacuum: no drag and no entrained air).
+    kinematic_viscosity : float
+        nu, m^2/s (used by the vortex method's diffusion).
+    gravity : float
+        g, m/s^2 (zero allowed).
+    drag_coefficient : float
+        Lumped C_D of Eq. (17), dimensionless (default 1.5 as in the paper's run without FSI).
+    wind : tuple[float, float]
+        Steady wind velocity (x, y), m/s.
+    nodes_per_half : int
+        Nodes of each half rod's discretization, clamp and tip included.
+    """
+
+    rod_length: float = 40.0
+    rod_density: float = 1.8
+    young_modulus: float = 1000.0
+    bending_stiffness: float | None = None
+    cord_rest_length: float = 40.0
+    cord_stiffness: float = 200.0
+    cord_damping: float = 0.0
+    cargo_mass: float = 1000.0
+    air_density: float = 1.27
+    kinematic_viscosity: float = 1.8e-5
+    gravity: float = 9.8
+    drag_coefficient: float = 1.5
+    wind: tuple[float, float] = (0.0, 0.0)
+    nodes_per_half: int = 33
+
+    def __post_init__(self):
+        for name in ("rod_length", "rod_density", "young_modulus", "cord_rest_length",
+                     "cord_stiffness", "cargo_mass", "drag_coefficient"):
+            object.__setattr__(self, name, _check_positive(name, getattr(self, name)))
+        for name in ("cord_damping", "air_density", "kinematic_viscosity", "gravity"):
+            object.__setattr__(self, name, _check_nonnegative(name, getattr(self, name)))
+        if self.bending_stiffness is None:
+            half = 0.5 * self.rod_length
+            b = self.young_modulus * self.rod_density * half**3 / 3.0
+        else:
+            b = _check_positive("bending_stiffness", self.bending_stiffness)
+        object.__setattr__(self, "bending_stiffness", b)
+        object.__setattr__(self, "wind", _check_vector("wind", self.wind))
+        n = self.nodes_per_half
+        if isinstance(n, bool) or not isinstance(n, int) or n < 3:
+            raise InvalidParameterError("nodes_per_half", n, "must be an integer >= 3")
+
+    @property
+    def rod_mass(self) -> float:
+        """rho * L, kg."""
+        return self.rod_density * self.rod_length
+
+    @property
+    def half_length(self) -> float:
+        """L / 2, m."""
+        return 0.5 * self.rod_length
+
+    def replace(self, **changes) -> ParachuteParams:
+        """A copy with some fields changed (validated again).
+
+        Changing ``young_modulus``, ``rod_density`` or ``rod_length`` without giving
+        ``bending_stiffness`` re-derives the bending stiffness.
+        """
+        unknown = set(changes) - {f.name for f in fields(self)}
+        if unknown:
+            name = sorted(unknown)[0]
+            raise InvalidParameterError(name, changes[name], "is not a ParachuteParams field")
+        if "bending_stiffness" not in changes and (
+            {"young_modulus", "rod_density", "rod_length"} & set(changes)
+        ):
+            changes["bending_stiffness"] = None
+        return replace(self, **changes)
+
+
+@dataclass(frozen=True)
+class SolverOptions:
+    """Numerical options of the staggered time step (Sec. V).
+
+    Attributes
+    ----------
+    ode_rtol : float
+        Relative error per step of the embedded Runge-Kutta (Dormand-Prince 5(4)) integrator of
+        the rigid-body ODE. The paper used 1e-4; the default is tighter.
+    ode_atol : float
+        Absolute error per step, in the state's SI units (m, m/s, rad, rad/s).
+    shape_rtol : float
+        Relative change of cord tensions and rod tips at which the shape-tension iteration stops
+        (the paper used 1e-4).
+    max_shape_iterations : int
+        Iteration cap of the shape-tension iteration; beyond it a ConvergenceError is raised.
+    max_ode_substeps : int
+        Cap of adaptive Runge-Kutta substeps in one call of ``Simulator.step``.
+    """
+
+    ode_rtol: float = 1e-8
+    ode_atol: float = 1e-9
+    shape_rtol: float = 1e-8
+    max_shape_iterations: int = 100
+    max_ode_substeps: int = 20000
+
+    def __post_init__(self):
+        for name in ("ode_rtol", "ode_atol", "shape_rtol"):
+            v = _check_positive(name, getattr(self, name))
+            if v >= 1.0:
+                raise InvalidParameterError(name, v, "must be < 1")
+            object.__setattr__(self, name, v)
+        for name in ("max_shape_iterations", "max_ode_substeps"):
+            n = getattr(self, name)
+            if isinstance(n, bool) or not isinstance(n, int) or n < 1:
+                raise InvalidParameterError(name, n, "must be a positive integer")
+
+
+@dataclass(frozen=True)
+class InitialState:
+    """Initial condition of the two-body system (inertial frame, x horizontal, y up).
+
+    Attributes
+    ----------
+    canopy_position : tuple[float, float]
+        R, position of the rod centre O, m.
+    canopy_velocity : tuple[float, float]
+        V = (u_p, v_p), velocity of O, m/s.
+    pitch : float
+        psi, angle from the x axis to the rod tangent at O, rad.
+    pitch_rate : float
+        d(psi)/dt, rad/s.
+    cargo_position : tuple[float, float]
+        Cargo position relative to O, m (the paper's x_c).
+    cargo_velocity : tuple[float, float]
+        Cargo velocity in the inertial frame, m/s (the paper's v_c).
+    """
+
+    canopy_position: tuple[float, float] = (0.0, 0.0)
+    canopy_velocity: tuple[float, float] = (0.0, 0.0)
+    pitch: float = 0.0
+    pitch_rate: float = 0.0
+    cargo_position: tuple[float, float] = (0.0, -43.0)
+    cargo_velocity: tuple[float, float] = (1.0, 0.0)
+
+    def __post_init__(self):
+        for name in ("canopy_position", "canopy_velocity", "cargo_position", "cargo_velocity"):
+            object.__setattr__(self, name, _check_vector(name, getattr(self, name)))
+        for name in ("pitch", "pitch_rate"):
+            object.__setattr__(self, name, _check_finite(name, getattr(self, name)))
+        if math.hypot(*self.cargo_position) == 0.0:
+            raise InvalidParameterError("cargo_position", self.cargo_position,
+                                        "the cargo cannot sit at the rod centre")
+
+    def replace(self, **changes) -> InitialState:
+        """A copy with some fields changed (validated again)."""
+        return replace(self, **changes)
+
+
+_PAPER_CARGO_MASS = {1: 1000.0, 2: 6000.0}
+_PAPER_INITIAL = {
+    1: dict(cargo_position=(0.0, -43.0), cargo_velocity=(1.0, 0.0), pitch=0.0),
+    2: dict(cargo_position=(2.0, -44.0), cargo_velocity=(0.0, 0.0), pitch=math.pi / 18.0),
+}
+
+
+def _check_simulation(simulation) -> int:
+    if simulation not in (1, 2) or isinstance(simulation, bool):
+        raise InvalidParameterError("simulation", simulation, "the paper has simulations 1 and 2")
+    return int(simulation)
+
+
+def paper_params(simulation: int = 1, **overrides) -> ParachuteParams:
+    """Parameters of the paper's simulation 1 (m_c = 1000 kg) or 2 (m_c = 6000 kg), Sec. V.
+
+    E = 1000 N/kg, L = 40 m, h0 = 40 m, k = 200 N/m, rho = 1.8 kg/m, rho_A = 1.27 kg/m^3,
+    nu = 1.8e-5 m^2/s, g = 9.8 m/s^2. Keyword overrides replace fields.
+    """
+    sim = _check_simulation(simulation)
+    return ParachuteParams(cargo_mass=_PAPER_CARGO_MASS[sim]).replace(**overrides)
+
+
+def paper_initial_state(simulation: int = 1, **overrides) -> InitialState:
+    """Initial state of the paper's simulation 1 or 2 (Sec. V); u_p = 0 in both.
+
+    Simulation 1: x_c = (0, -43) m relative to O, v_c = (1, 0) m/s, psi = 0.
+    Simulation 2: x_c = (2, -44) m relative to O, v_c = (0, 0) m/s, psi = pi/18.
+    """
+    sim = _check_simulation(simulation)
+    return InitialState(**_PAPER_INITIAL[sim]).replace(**overrides)
+

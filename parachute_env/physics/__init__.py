@@ -1,0 +1,1 @@
+"""Rod-cord-cargo mechanics: elastica, canopy geometry, static model, two-body dynamics."""

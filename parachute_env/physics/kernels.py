@@ -1,0 +1,396 @@
+"""numba kernels of the rod mechanics: small array-in, array-out functions.
+
+Discrete elastica (used by :mod:`parachute_env.physics.elastica`)
+------------------------------------------------------------------
+A half rod of length l is cut into m = n - 1 straight, inextensible segments of length
+d = l / m. Segment j has the tangent angle theta[j]; the nodes are
+r[0] = 0, r[i+1] = r[i] + d (cos theta[i], sin theta[i]). The clamp holds the tangent at
+r[0] at the angle alpha. The bending energy is the midpoint discretization of
+(B/2) int kappa^2 ds,
+
+    U_b = B/(2 d) [ 2 (theta[0] - alpha)^2 + sum_j (theta[j] - theta[j-1])^2 ],
+
+whose first term is the half cell between the clamp and the first segment's midpoint.
+Loads: a dead tip force F at r[m] and, on each segment, a load at its midpoint: the weight
+d (0, -w) and a normal (follower) load d pbar[j] n[j], with n the left normal and pbar the
+mean of the two node values of the distributed normal load (N/m).
+
+The equilibrium is the vanishing of the generalized force, i.e. the moment balance of
+Eq. (3) written segment by segment:
+
+    R[k] = dU_b/dtheta[k] - d n[k] . S[k] = 0,   S[k] = F + sum_{j>k} P[j] + P[k]/2,
+
+where P[j] is the load on segment j. Summing R over k gives the exact discrete identity
+2 B (theta[0] - alpha) / d = moment of all loads about the clamp (the root moment).
+The Jacobian is tridiagonal for dead loads (Thomas algorithm, O(n)) and dense upper
+Hessenberg-like with follower loads (LU).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+STATUS_CONVERGED = 0
+STATUS_MAXITER = 1
+STATUS_NONFINITE = 2
+
+
+@njit(cache=True)
+def segment_loads(theta, d, w, pnode):
+    """Loads on each segment's midpoint, N: weight plus normal load. Returns (px, py, pbar)."""
+    m = theta.shape[0]
+    px = np.empty(m)
+    py = np.empty(m)
+    pbar = np.empty(m)
+    for j in range(m):
+        pb = 0.5 * (pnode[j] + pnode[j + 1])
+        pbar[j] = pb
+        px[j] = -d * pb * np.sin(theta[j])
+        py[j] = d * pb * np.cos(theta[j]) - d * w
+    return px, py, pbar
+
+
+@njit(cache=True)
+def rod_nodes(theta, d):
+    """Node positions (n, 2) of a chain of segments of length d with angles theta, r[0] = 0."""
+    m = theta.shape[0]
+    xy = np.zeros((m + 1, 2))
+    for j in range(m):
+        xy[j + 1, 0] = xy[j, 0] + d * np.cos(theta[j])
+        xy[j + 1, 1] = xy[j, 1] + d * np.sin(theta[j])
+    return xy
+
+
+@njit(cache=True)
+def elastica_residual(theta, alpha, d, b, fx, fy, w, pnode):
+    """Residual R (N m) of the discrete cantilever equilibrium (see module docstring)."""
+    m = theta.shape[0]
+    px, py, _ = segment_loads(theta, d, w, pnode)
+    r = np.empty(m)
+    sx = fx
+    sy = fy
+    kb = b / d
+    for k in range(m - 1, -1, -1):
+        # bending gradient
+        if m == 1:
+            g = 2.0 * (theta[0] - alpha)
+        elif k == 0:
+            g = 2.0 * (theta[0] - alpha) - (theta[1] - theta[0])
+        elif k == m - 1:
+            g = theta[k] - theta[k - 1]
+        else:
+            g = (theta[k] - theta[k - 1]) - (theta[k + 1] - theta[k])
+        ex = sx + 0.5 * px[k]
+        ey = sy + 0.5 * py[k]
+        r[k] = kb * g - d * (-np.sin(theta[k]) * ex + np.cos(theta[k]) * ey)
+        sx += px[k]
+        sy += py[k]
+    return r
+
+
+@njit(cache=True)
+def _bending_diagonal(m, kb):
+    a = np.empty(m)
+    for k in range(m):
+        if m == 1:
+            a[k] = 2.0 * kb
+        elif k == 0:
+            a[k] = 3.0 * kb
+        elif k == m - 1:
+            a[k] = kb
+        else:
+            a[k] = 2.0 * kb
+    return a
+
+
+@njit(cache=True)
+def elastica_jacobian_tridiagonal(theta, d, b, fx, fy, w, pnode):
+    """Diagonal and off-diagonal of the Jacobian for dead loads (weight and tip force).
+
+    The normal load's dead-load share is included on the diagonal; its follower coupling is not
+    (see :func:`elastica_jacobian_dense`). Returns (diag, off) with off[k] = J[k, k+1] = J[k+1, k].
+    """
+    m = theta.shape[0]
+    kb = b / d
+    diag = _bending_diagonal(m, kb)
+    off = np.full(max(m - 1, 0), -kb)
+    px, py, _ = segment_loads(theta, d, w, pnode)
+    sx = fx
+    sy = fy
+    for k in range(m - 1, -1, -1):
+        ex = sx + 0.5 * px[k]
+        ey = sy + 0.5 * py[k]
+        diag[k] += d * (np.cos(theta[k]) * ex + np.sin(theta[k]) * ey)
+        sx += px[k]
+        sy += py[k]
+    return diag, off
+
+
+@njit(cache=True)
+def elastica_jacobian_dense(theta, d, b, fx, fy, w, pnode):
+    """Full Jacobian (m, m) including the follower coupling of the normal load."""
+    m = theta.shape[0]
+    kb = b / d
+    jac = np.zeros((m, m))
+    diag0 = _bending_diagonal(m, kb)
+    _, _, pbar = segment_loads(theta, d, w, pnode)
+    # dead part: tip force and weight only (normal load handled exactly below)
+    sx = fx
+    sy = fy
+    d2 = d * d
+    for k in range(m - 1, -1, -1):
+        ey = sy - 0.5 * d * w
+        jac[k, k] = diag0[k] + d * (np.cos(theta[k]) * sx + np.sin(theta[k]) * ey)
+        if k + 1 < m:
+            jac[k, k + 1] = -kb
+            jac[k + 1, k] = -kb
+        sy -= d * w
+    # follower part: G_k = d^2 sum_{j>k} pbar_j cos(theta_j - theta_k) + d^2 pbar_k / 2
+    ss = 0.0
+    sc = 0.0
+    for k in range(m - 1, -1, -1):
+        ck = np.cos(theta[k])
+        sk = np.sin(theta[k])
+        jac[k, k] -= d2 * (ck * ss - sk * sc)
+        for l in range(k + 1, m):
+            jac[k, l] += d2 * pbar[l] * np.sin(theta[l] - theta[k])
+        ss += pbar[k] * sk
+        sc += pbar[k] * ck
+    return jac
+
+
+@njit(cache=True)
+def solve_tridiagonal(diag, off, rhs):
+    """Solve a symmetric tridiagonal system (Thomas algorithm)."""
+    m = diag.shape[0]
+    c = np.empty(m)
+    x = np.empty(m)
+    beta = diag[0]
+    x[0] = rhs[0] / beta
+    for k in range(1, m):
+        c[k] = off[k - 1] / beta
+        beta = diag[k] - off[k - 1] * c[k]
+        x[k] = (rhs[k] - off[k - 1] * x[k - 1]) / beta
+    for k in range(m - 2, -1, -1):
+        x[k] -= c[k + 1] * x[k + 1]
+    return x
+
+
+@njit(cache=True)
+def min_pivot(diag, off):
+    """Smallest LDL^T pivot of a symmetric tridiagonal matrix (> 0 iff positive definite)."""
+    m = diag.shape[0]
+    p = diag[0]
+    pmin = p
+    for k in range(1, m):
+        if p == 0.0:
+            return 0.0
+        p = diag[k] - off[k - 1] * off[k - 1] / p
+        if p < pmin:
+            pmin = p
+    return pmin
+
+
+@njit(cache=True)
+def elastica_newton(theta0, alpha, d, b, fx, fy, w, pnode, tol, maxiter, max_step):
+    """Newton iteration for the discrete cantilever, from the angles theta0.
+
+    Converged when the largest angle update is below ``tol`` (rad). Steps larger than
+    ``max_step`` (rad) are scaled down. Returns (theta, status, iterations, min_pivot), where
+    min_pivot is the smallest pivot of the tridiagonal Jacobian with all loads frozen (> 0 for
+    a stable conservative equilibrium).
+    """
+    theta = theta0.copy()
+    m = theta.shape[0]
+    follower = False
+    for i in range(pnode.shape[0]):
+        if pnode[i] != 0.0:
+            follower = True
+            break
+    for it in range(1, maxiter + 1):
+        r = elastica_residual(theta, alpha, d, b, fx, fy, w, pnode)
+        if follower:
+            jac = elastica_jacobian_dense(theta, d, b, fx, fy, w, pnode)
+            step = np.linalg.solve(jac, -r)
+        else:
+            diag, off = elastica_jacobian_tridiagonal(theta, d, b, fx, fy, w, pnode)
+            step = solve_tridiagonal(diag, off, -r)
+        big = 0.0
+        for k in range(m):
+            a = abs(step[k])
+            if not np.isfinite(a):
+                return theta, STATUS_NONFINITE, it, 0.0
+            if a > big:
+                big = a
+        if big > max_step:
+            step *= max_step / big
+        theta += step
+        if big < tol:
+            diag, off = elastica_jacobian_tridiagonal(theta, d, b, fx, fy, w, pnode)
+            return theta, STATUS_CONVERGED, it, min_pivot(diag, off)
+    return theta, STATUS_MAXITER, maxiter, 0.0
+
+
+# --------------------------------------------------------------------------------------
+# Canopy geometry (used by parachute_env.physics.canopy)
+# --------------------------------------------------------------------------------------
+
+
+@njit(cache=True)
+def canopy_properties(half1, half2, rho):
+    """Mass properties and cup geometry of a rod given as two halves in the body frame.
+
+    Body frame: origin O, x along the rod tangent at O, y along the canopy axis. Every segment
+    is straight with uniform linear density rho (kg/m); the integrals are exact for that.
+
+    Returns (mass kg, com_x m, com_y m, inertia_O kg m^2, volume m^3, rim_radius m,
+    enclosed_area m^2): ``volume`` is the mean over the two halves of the cup volume of the
+    solid of revolution of a half rod about the axis, pi |int x^2 dy|, counted positive for a
+    cup that opens toward -y; ``rim_radius`` the mean over the halves of max |x|;
+    ``enclosed_area`` the area between the whole rod and the chord joining its ends (shoelace,
+    positive for a cup that opens toward -y).
+    """
+    mass = 0.0
+    sx = 0.0
+    sy = 0.0
+    inertia = 0.0
+    vol = 0.0
+    rim = 0.0
+    area = 0.0
+    for h in range(2):
+        pts = half1 if h == 0 else half2
+        n = pts.shape[0]
+        vh = 0.0
+        rmax = 0.0
+        for i in range(n - 1):
+            ax = pts[i, 0]
+            ay = pts[i, 1]
+            bx = pts[i + 1, 0]
+            by = pts[i + 1, 1]
+            ds = np.hypot(bx - ax, by - ay)
+            dm = rho * ds
+            mass += dm
+            sx += dm * 0.5 * (ax + bx)
+            sy += dm * 0.5 * (ay + by)
+            inertia += dm * (ax * ax + ax * bx + bx * bx + ay * ay + ay * by + by * by) / 3.0
+            vh += (by - ay) * (ax * ax + ax * bx + bx * bx) / 3.0
+            # shoelace: the cup region traversed from tip 2 over O to tip 1, closed by the chord
+            if h == 0:
+                area += ax * by - bx * ay
+            else:
+                area -= ax * by - bx * ay
+            rb = abs(bx)
+            if rb > rmax:
+                rmax = rb
+        vol += -np.pi * vh
+        rim += rmax
+    t1x = half1[half1.shape[0] - 1, 0]
+    t1y = half1[half1.shape[0] - 1, 1]
+    t2x = half2[half2.shape[0] - 1, 0]
+    t2y = half2[half2.shape[0] - 1, 1]
+    area += t1x * t2y - t2x * t1y
+    return mass, sx / mass, sy / mass, inertia, 0.5 * vol, 0.5 * rim, -0.5 * area
+
+
+@njit(cache=True)
+def projected_width(xy, dx, dy):
+    """Width (m) of the point set xy (n, 2) seen along the unit direction (dx, dy)."""
+    lo = np.inf
+    hi = -np.inf
+    for i in range(xy.shape[0]):
+        p = -dy * xy[i, 0] + dx * xy[i, 1]
+        if p < lo:
+            lo = p
+        if p > hi:
+            hi = p
+    return hi - lo
+
+
+# --------------------------------------------------------------------------------------
+# A half rod hanging on its cord: shape-tension iteration (Sec. V)
+# --------------------------------------------------------------------------------------
+
+
+@njit(cache=True)
+def cord_tension(h, h0, k, damping_force):
+    """Tension (N) of an elastic cord of length h (m), rest length h0, stiffness k (N/m).
+
+    The cord cannot push: zero when slack, and the damping force (N) only acts while taut.
+    """
+    if h <= h0:
+        return 0.0
+    t = k * (h - h0) + damping_force
+    return t if t > 0.0 else 0.0
+
+
+@njit(cache=True)
+def _tip_after_solve(theta, p0, p1, alpha, d, b, w, pnode, cx, cy, k, h0, damping_force,
+                     tol, maxiter, max_step):
+    """Solve the elastica with the cord force of a tip at (p0, p1); return the new tip."""
+    ex = cx - p0
+    ey = cy - p1
+    h = np.hypot(ex, ey)
+    t = cord_tension(h, h0, k, damping_force)
+    fx = t * ex / h
+    fy = t * ey / h
+    th, status, _it, piv = elastica_newton(theta, alpha, d, b, fx, fy, w, pnode, tol, maxiter,
+                                          max_step)
+    tx = 0.0
+    ty = 0.0
+    for j in range(th.shape[0]):
+        tx += d * np.cos(th[j])
+        ty += d * np.sin(th[j])
+    return th, tx, ty, t, status, piv
+
+
+@njit(cache=True)
+def hanging_half(theta0, alpha, d, b, w, pnode, cx, cy, k, h0, damping_force, rtol, maxiter):
+    """Shape of a half rod whose tip hangs on an elastic cord tied at the point (cx, cy).
+
+    Solves the fixed point "shape -> tip -> cord tension -> shape" (Sec. V) by Newton's method
+    on the tip position with a finite-difference Jacobian; each evaluation is a warm-started
+    elastica solve. Stops when the tip moves by less than rtol * d. Returns
+    (theta, tension, status, iterations, min_pivot).
+    """
+    etol = 1e-12
+    emax = 60
+    mstep = 0.5
+    theta = theta0.copy()
+    tx = 0.0
+    ty = 0.0
+    for j in range(theta.shape[0]):
+        tx += d * np.cos(theta[j])
+        ty += d * np.sin(theta[j])
+    fd = 1e-6 * d * theta.shape[0]
+    for it in range(1, maxiter + 1):
+        th0, gx, gy, t0, st, piv = _tip_after_solve(theta, tx, ty, alpha, d, b, w, pnode, cx, cy,
+                                                    k, h0, damping_force, etol, emax, mstep)
+        if st != STATUS_CONVERGED:
+            return theta, t0, st, it, 0.0
+        r0 = gx - tx
+        r1 = gy - ty
+        if np.hypot(r0, r1) <= rtol * d:
+            return th0, t0, STATUS_CONVERGED, it, piv
+        # finite-difference Jacobian of the residual g(p) - p
+        _thx, gxx, gyx, _, st1, _ = _tip_after_solve(th0, tx + fd, ty, alpha, d, b, w, pnode,
+                                                    cx, cy, k, h0, damping_force, etol, emax,
+                                                    mstep)
+        _thy, gxy, gyy, _, st2, _ = _tip_after_solve(th0, tx, ty + fd, alpha, d, b, w, pnode,
+                                                    cx, cy, k, h0, damping_force, etol, emax,
+                                                    mstep)
+        if st1 != STATUS_CONVERGED or st2 != STATUS_CONVERGED:
+            return theta, t0, STATUS_MAXITER, it, 0.0
+        j00 = (gxx - gx) / fd - 1.0
+        j10 = (gyx - gy) / fd
+        j01 = (gxy - gx) / fd
+        j11 = (gyy - gy) / fd - 1.0
+        det = j00 * j11 - j01 * j10
+        if det == 0.0 or not np.isfinite(det):
+            # plain fixed-point step
+            tx, ty = gx, gy
+        else:
+            tx -= (j11 * r0 - j01 * r1) / det
+            ty -= (-j10 * r0 + j00 * r1) / det
+        theta = th0
+    return theta, 0.0, STATUS_MAXITER, maxiter, 0.0

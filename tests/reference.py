@@ -1,0 +1,106 @@
+"""Slow, independent references for the tests: closed-form solutions and NumPy versions of
+the numba kernels."""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.optimize import brentq
+from scipy.special import ellipe, ellipeinc, ellipk, ellipkinc
+
+
+def cross2(a, b):
+    """z component of the cross product of 2D vectors (broadcasting)."""
+    a = np.asarray(a)
+    b = np.asarray(b)
+    return a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
+
+
+def classical_cantilever(load_parameter: float):
+    """Large-deflection cantilever under a dead tip load normal to the undeformed rod.
+
+    Elliptic-integral solution (Bisshopp & Drucker 1945) for a rod of unit length:
+    alpha = P L^2 / B, tip slope phi0 from sqrt(alpha) = K(k) - F(phi1, k) with
+    k^2 = (1 + sin phi0)/2 and sin phi1 = 1/(sqrt(2) k). Returns (x_tip/L, delta/L, phi0): the
+    tip's horizontal position, its vertical deflection and its slope.
+    """
+    a = float(load_parameter)
+
+    def g(phi0):
+        m = 0.5 * (1.0 + np.sin(phi0))
+        phi1 = np.arcsin(1.0 / np.sqrt(2.0 * m))
+        return ellipk(m) - ellipkinc(phi1, m) - np.sqrt(a)
+
+    phi0 = brentq(g, 1e-14, np.pi / 2 - 1e-15, xtol=1e-15)
+    m = 0.5 * (1.0 + np.sin(phi0))
+    phi1 = np.arcsin(1.0 / np.sqrt(2.0 * m))
+    x = np.sqrt(2.0 * np.sin(phi0) / a)
+    delta = 1.0 - 2.0 / np.sqrt(a) * (ellipe(m) - ellipeinc(phi1, m))
+    return x, delta, phi0
+
+
+def discrete_potential(theta, alpha, d, b, f, w):
+    """Total potential energy of the discrete cantilever with dead loads (NumPy)."""
+    t = np.column_stack([np.cos(theta), np.sin(theta)])
+    nodes = np.vstack([[0.0, 0.0], np.cumsum(d * t, axis=0)])
+    mids = nodes[:-1] + 0.5 * d * t
+    dth = np.diff(theta)
+    bend = 0.5 * b / d * (2.0 * (theta[0] - alpha) ** 2 + dth @ dth)
+    return bend - np.asarray(f) @ nodes[-1] + w * d * mids[:, 1].sum()
+
+
+def canopy_properties_numpy(half1, half2, rho):
+    """NumPy version of kernels.canopy_properties, by fine resampling of each segment."""
+    mass = inertia = vol = rim = 0.0
+    first = np.zeros(2)
+    for pts in (half1, half2):
+        a, b = pts[:-1], pts[1:]
+        u = np.linspace(0.0, 1.0, 2001)
+        seg = a[:, None, :] + (b - a)[:, None, :] * u[None, :, None]   # (m, 2001, 2)
+        ds = np.hypot(*(b - a).T)
+        r2 = np.sum(seg**2, axis=2)
+        inertia += rho * np.sum(np.trapezoid(r2, u, axis=1) * ds)
+        first += rho * np.sum(np.trapezoid(seg, u, axis=1) * ds[:, None], axis=0)
+        mass += rho * ds.sum()
+        x2 = seg[:, :, 0] ** 2
+        vol += -np.pi * np.sum(np.trapezoid(x2, u, axis=1) * (b[:, 1] - a[:, 1]))
+        rim += np.abs(pts[:, 0]).max()
+    whole = np.vstack([half2[::-1], half1[1:]])
+    x, y = whole[:, 0], whole[:, 1]
+    area = 0.5 * (np.dot(x, np.roll(y, -1)) - np.dot(np.roll(x, -1), y))
+    return mass, first / mass, inertia, 0.5 * vol, 0.5 * rim, abs(area)
+
+
+def two_body_rhs_numpy(y, pv):
+    """NumPy version of dynamics.rhs: builds the 3x3 mass matrix and solves it."""
+    from parachute_env.physics import dynamics as dyn
+
+    psi = y[2]
+    rot = np.array([[np.cos(psi), -np.sin(psi)], [np.sin(psi), np.cos(psi)]])
+    r, v, om = y[0:2], y[5:7], y[7]
+    rc, vc = y[3:5], y[8:10]
+    mr, ma, inertia = pv[dyn.P_MROD], pv[dyn.P_MAIR], pv[dyn.P_INERTIA]
+    c = rot @ pv[[dyn.P_BCX, dyn.P_BCY]]
+    g = np.array([0.0, -pv[dyn.P_G]])
+    f = mr * g
+    m = cross2(c, mr * g)
+    fc = pv[dyn.P_MCARGO] * g
+    for i in range(2):
+        p = rot @ pv[[dyn.P_B1X + 2 * i, dyn.P_B1Y + 2 * i]]
+        dvec = r + p - rc
+        h = np.linalg.norm(dvec)
+        e = dvec / h
+        hdot = e @ (v + om * np.array([-p[1], p[0]]) - vc)
+        t = 0.0
+        if h > pv[dyn.P_H01 + i]:
+            t = max(pv[dyn.P_K] * (h - pv[dyn.P_H01 + i]) + pv[dyn.P_DAMP] * hdot, 0.0)
+        f = f - t * e
+        m = m + cross2(p, -t * e)
+        fc = fc + t * e
+    u = pv[[dyn.P_WINDX, dyn.P_WINDY]] - v
+    q = 0.5 * pv[dyn.P_RHOA] * np.linalg.norm(u)
+    f = f + q * (pv[dyn.P_CDA] * u + pv[dyn.P_CLA] * np.array([-u[1], u[0]]))
+    m = m + q * np.linalg.norm(u) * pv[dyn.P_CMAC]
+    mt = mr + ma
+    mass = np.array([[mt, 0, -mr * c[1]], [0, mt, mr * c[0]], [-mr * c[1], mr * c[0], inertia]])
+    acc = np.linalg.solve(mass, np.array([f[0] + mr * om**2 * c[0], f[1] + mr * om**2 * c[1], m]))
+    return np.concatenate([v, [om], vc, acc, fc / pv[dyn.P_MCARGO]])

@@ -1,0 +1,47 @@
+"""Canopy geometry against closed forms: hemisphere, straight rod."""
+
+import numpy as np
+import pytest
+
+from parachute_env.physics.canopy import CanopyShape
+
+
+def hemisphere(radius, n):
+    t = np.linspace(0.0, np.pi / 2, n)
+    half1 = np.column_stack([radius * np.sin(t), radius * (np.cos(t) - 1.0)])
+    return CanopyShape(half1, half1 * [-1.0, 1.0], 1.0)
+
+
+def test_straight_rod():
+    s = CanopyShape.straight(20.0, 33, 1.8)
+    assert s.mass == pytest.approx(72.0)
+    assert s.inertia == pytest.approx(1.8 * 40.0**3 / 12.0)  # rho L^3 / 12
+    np.testing.assert_allclose(s.com, 0.0, atol=1e-14)
+    assert s.volume == 0.0 and s.side_area == pytest.approx(0.0, abs=1e-12)
+    assert s.projected_area((0.0, 1.0)) == pytest.approx(np.pi * 20.0**2)
+    # a flat disk seen at 60 degrees from its axis: an ellipse with semi-axes a and a cos 60
+    assert s.projected_area((np.sin(np.pi / 3), np.cos(np.pi / 3))) == pytest.approx(
+        np.pi * 20.0**2 * 0.5)
+
+
+def test_hemisphere_converges_to_closed_forms():
+    r = 10.0
+    errors = []
+    for n in (65, 129, 257):
+        s = hemisphere(r, n)
+        errors.append(abs(s.volume / (2.0 / 3.0 * np.pi * r**3) - 1.0))
+        assert s.side_area == pytest.approx(np.pi * r**2 / 2, rel=2e-3)
+        assert s.com[1] == pytest.approx(-r + 2 * r / np.pi, rel=1e-3)
+        assert s.inertia == pytest.approx(4 * r**3 * (np.pi / 2 - 1.0), rel=1e-3)
+        assert s.rim_radius == pytest.approx(r)
+    # chords inscribed in the circle: second-order convergence of the volume
+    orders = np.log2(np.array(errors[:-1]) / np.array(errors[1:]))
+    assert np.all(np.abs(orders - 2.0) < 0.1)
+
+
+def test_world_transform_and_tips():
+    s = hemisphere(10.0, 9)
+    w = s.world((1.0, 2.0), np.pi / 2)
+    # rotating by 90 degrees maps body (x, y) to (-y, x)
+    np.testing.assert_allclose(w[-1], [1.0 + 10.0, 2.0 + 10.0], atol=1e-12)
+    np.testing.assert_allclose(s.tips, [[10.0, -10.0], [-10.0, -10.0]], atol=1e-12)

@@ -1,0 +1,147 @@
+"""Each numba kernel against a slow NumPy reference."""
+
+import numpy as np
+import pytest
+
+from parachute_env.physics import dynamics as dyn
+from parachute_env.physics import kernels
+from tests.reference import canopy_properties_numpy, discrete_potential, two_body_rhs_numpy
+
+
+@pytest.fixture
+def rng():
+    return np.random.default_rng(1234)
+
+
+def test_residual_is_gradient_of_potential_for_dead_loads(rng):
+    m, d, b, alpha = 12, 0.1, 2.0, 0.3
+    theta = alpha + 0.3 * rng.standard_normal(m)
+    f, w = np.array([1.5, -2.0]), 0.8
+    r = kernels.elastica_residual(theta, alpha, d, b, f[0], f[1], w, np.zeros(m + 1))
+    eps = 1e-6
+    grad = np.array([(discrete_potential(theta + eps * e, alpha, d, b, f, w)
+                      - discrete_potential(theta - eps * e, alpha, d, b, f, w)) / (2 * eps)
+                     for e in np.eye(m)])
+    np.testing.assert_allclose(r, grad, rtol=1e-7, atol=1e-9)
+
+
+@pytest.mark.parametrize("follower", [False, True])
+def test_jacobians_match_finite_differences(rng, follower):
+    m, d, b, alpha = 10, 0.1, 2.0, -0.2
+    theta = alpha + 0.4 * rng.standard_normal(m)
+    q = rng.standard_normal(m + 1) * 3.0 if follower else np.zeros(m + 1)
+    args = (d, b, 1.0, -2.0, 0.5, q)
+    eps = 1e-7
+    fd = np.column_stack([
+        (kernels.elastica_residual(theta + eps * e, alpha, *args)
+         - kernels.elastica_residual(theta - eps * e, alpha, *args)) / (2 * eps)
+        for e in np.eye(m)])
+    dense = kernels.elastica_jacobian_dense(theta, *args)
+    np.testing.assert_allclose(dense, fd, rtol=1e-6, atol=1e-7)
+    if not follower:
+        diag, off = kernels.elastica_jacobian_tridiagonal(theta, *args)
+        tri = np.diag(diag) + np.diag(off, 1) + np.diag(off, -1)
+        np.testing.assert_allclose(tri, fd, rtol=1e-6, atol=1e-7)
+
+
+def test_tridiagonal_solver_and_pivots(rng):
+    m = 20
+    diag = 4.0 + rng.random(m)
+    off = rng.standard_normal(m - 1)
+    a = np.diag(diag) + np.diag(off, 1) + np.diag(off, -1)
+    rhs = rng.standard_normal(m)
+    np.testing.assert_allclose(kernels.solve_tridiagonal(diag, off, rhs),
+                               np.linalg.solve(a, rhs), rtol=1e-12)
+    assert (kernels.min_pivot(diag, off) > 0) == np.all(np.linalg.eigvalsh(a) > 0)
+    diag[5] = -3.0
+    a = np.diag(diag) + np.diag(off, 1) + np.diag(off, -1)
+    assert (kernels.min_pivot(diag, off) > 0) == np.all(np.linalg.eigvalsh(a) > 0)
+
+
+def test_rod_nodes_are_cumulative_segments(rng):
+    theta = rng.standard_normal(7)
+    xy = kernels.rod_nodes(theta, 0.3)
+    ref = np.vstack([[0, 0], np.cumsum(0.3 * np.column_stack([np.cos(theta), np.sin(theta)]),
+                                       axis=0)])
+    np.testing.assert_allclose(xy, ref, atol=1e-15)
+
+
+def test_canopy_properties_match_numpy_quadrature(rng):
+    n = 9
+    t = np.linspace(0, 1.0, n)
+    half1 = np.column_stack([10 * t, -3 * t**2 + 0.2 * rng.standard_normal(n) * t])
+    half2 = np.column_stack([-9 * t, -4 * t**2])
+    got = kernels.canopy_properties(half1, half2, 1.7)
+    mass, com, inertia, vol, rim, area = canopy_properties_numpy(half1, half2, 1.7)
+    np.testing.assert_allclose(got[0], mass, rtol=1e-12)
+    np.testing.assert_allclose(got[1:3], com, rtol=1e-7)
+    np.testing.assert_allclose(got[3], inertia, rtol=1e-7)
+    np.testing.assert_allclose(got[4], vol, rtol=1e-7)
+    np.testing.assert_allclose(got[5], rim, rtol=1e-12)
+    np.testing.assert_allclose(got[6], area, rtol=1e-12)
+
+
+def test_projected_width(rng):
+    xy = rng.standard_normal((30, 2))
+    ang = 0.7
+    d = np.array([np.cos(ang), np.sin(ang)])
+    p = xy @ np.array([-d[1], d[0]])
+    assert kernels.projected_width(xy, d[0], d[1]) == pytest.approx(p.max() - p.min())
+
+
+@pytest.mark.parametrize("seed", range(5))
+def test_two_body_rhs_matches_numpy_mass_matrix_solve(seed):
+    rng = np.random.default_rng(seed)
+    pv = np.zeros(dyn.N_PARAMS)
+    pv[[dyn.P_MROD, dyn.P_MAIR, dyn.P_INERTIA]] = [72.0, 500.0, 9000.0]
+    pv[[dyn.P_BCX, dyn.P_BCY]] = rng.standard_normal(2)
+    pv[[dyn.P_B1X, dyn.P_B1Y, dyn.P_B2X, dyn.P_B2Y]] = [19.0, -2.0, -18.5, -2.5]
+    pv[[dyn.P_MCARGO, dyn.P_K, dyn.P_H01, dyn.P_H02, dyn.P_DAMP, dyn.P_G]] = \
+        [1000.0, 200.0, 40.0, 42.0, 30.0 * seed, 9.8]
+    pv[[dyn.P_RHOA, dyn.P_CDA, dyn.P_CLA, dyn.P_CMAC]] = [1.27, 1800.0, 50.0 * seed, 300.0]
+    pv[[dyn.P_WINDX, dyn.P_WINDY]] = rng.standard_normal(2)
+    y = np.concatenate([rng.standard_normal(2), [0.2 * seed], [1.0, -60.0],
+                        rng.standard_normal(5)])
+    np.testing.assert_allclose(dyn.rhs(y, pv), two_body_rhs_numpy(y, pv), rtol=1e-10,
+                               atol=1e-12)
+
+
+def test_cord_cannot_push():
+    assert kernels.cord_tension(39.0, 40.0, 200.0, 50.0) == 0.0
+    assert kernels.cord_tension(41.0, 40.0, 200.0, -500.0) == 0.0
+    assert kernels.cord_tension(41.0, 40.0, 200.0, 10.0) == pytest.approx(210.0)
+
+
+def test_integrator_converges_to_a_tight_reference_solution():
+    # always-taut cords (h0 smaller than half the rod), no gravity: a smooth trajectory
+    from scipy.integrate import solve_ivp
+
+    pv = np.zeros(dyn.N_PARAMS)
+    pv[[dyn.P_MROD, dyn.P_MAIR, dyn.P_INERTIA]] = [72.0, 300.0, 9600.0]
+    pv[[dyn.P_BCX, dyn.P_BCY]] = [0.0, -1.0]
+    pv[[dyn.P_B1X, dyn.P_B1Y, dyn.P_B2X, dyn.P_B2Y]] = [20.0, 0.0, -20.0, 0.0]
+    pv[[dyn.P_MCARGO, dyn.P_K, dyn.P_H01, dyn.P_H02]] = [1000.0, 200.0, 10.0, 10.0]
+    y0 = np.zeros(10)
+    y0[3:5] = [0.5, -45.0]
+    y0[8] = 1.0
+    ref = solve_ivp(lambda t, y: dyn.rhs(y, pv), (0.0, 10.0), y0, method="DOP853",
+                    rtol=1e-13, atol=1e-13).y[:, -1]
+    errs = []
+    for rtol in (1e-5, 1e-7, 1e-9, 1e-11):
+        y, _, n, status = dyn.integrate(y0, pv, 10.0, 0.0, rtol, rtol * 1e-2, 100000)
+        assert status == dyn.ODE_OK
+        errs.append(np.max(np.abs(y - ref)) / np.max(np.abs(ref)))
+    assert errs[0] < 1e-4
+    assert errs[-1] < 1e-9
+    assert all(b < a for a, b in zip(errs, errs[1:], strict=False))
+
+
+def test_integrator_reports_too_many_steps():
+    pv = np.zeros(dyn.N_PARAMS)
+    pv[[dyn.P_MROD, dyn.P_INERTIA, dyn.P_MCARGO, dyn.P_K, dyn.P_H01, dyn.P_H02]] = \
+        [72.0, 9600.0, 1000.0, 200.0, 10.0, 10.0]
+    pv[dyn.P_B1X], pv[dyn.P_B2X] = 20.0, -20.0
+    y0 = np.zeros(10)
+    y0[4] = -45.0
+    *_, status = dyn.integrate(y0, pv, 10.0, 0.0, 1e-10, 1e-12, 3)
+    assert status == dyn.ODE_TOO_MANY_STEPS
