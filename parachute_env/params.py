@@ -91,7 +91,8 @@ class ParachuteParams:
     gravity : float
         g, m/s^2 (zero allowed).
     drag_coefficient : float
-        Lumped C_D of Eq. (17), dimensionless (default 1.5 as in the paper's run without FSI).
+        Lumped C_D of Eq. (17), dimensionless (default 1.5 as in the paper's run without FSI);
+        zero turns the lumped drag off.
     wind : tuple[float, float]
         Steady wind velocity (x, y), m/s.
     nodes_per_half : int
@@ -115,9 +116,10 @@ class ParachuteParams:
 
     def __post_init__(self):
         for name in ("rod_length", "rod_density", "young_modulus", "cord_rest_length",
-                     "cord_stiffness", "cargo_mass", "drag_coefficient"):
+                     "cord_stiffness", "cargo_mass"):
             object.__setattr__(self, name, _check_positive(name, getattr(self, name)))
-        for name in ("cord_damping", "air_density", "kinematic_viscosity", "gravity"):
+        for name in ("cord_damping", "air_density", "kinematic_viscosity", "gravity",
+                     "drag_coefficient"):
             object.__setattr__(self, name, _check_nonnegative(name, getattr(self, name)))
         if self.bending_stiffness is None:
             half = 0.5 * self.rod_length
@@ -169,8 +171,8 @@ class SolverOptions:
     ode_atol : float
         Absolute error per step, in the state's SI units (m, m/s, rad, rad/s).
     shape_rtol : float
-        Relative change of cord tensions and rod tips at which the shape-tension iteration stops
-        (the paper used 1e-4).
+        Convergence of the shape-tension solve: the largest update of a segment angle, rad
+        (the paper iterated to a relative change of 1e-4 in tension and shape).
     max_shape_iterations : int
         Iteration cap of the shape-tension iteration; beyond it a ConvergenceError is raised.
     max_ode_substeps : int
@@ -179,7 +181,7 @@ class SolverOptions:
 
     ode_rtol: float = 1e-8
     ode_atol: float = 1e-9
-    shape_rtol: float = 1e-8
+    shape_rtol: float = 1e-10
     max_shape_iterations: int = 100
     max_ode_substeps: int = 20000
 

@@ -82,6 +82,16 @@ class SimState:
 _STATE_FIELDS = {f.name for f in fields(InitialState)}
 
 
+def _midpoint_rates(diff, last, dt):
+    """Rates at the midpoint of the coming step from the last backward difference ``diff``
+    (over ``dt``) and the one before (``last`` = (difference, its dt) or None): linear
+    extrapolation of the differences, second-order accurate for a smooth history."""
+    if last is None:
+        return diff
+    prev, dt_prev = last
+    return diff + (diff - prev) * (2.0 * dt / (dt + dt_prev))
+
+
 class Simulator:
     """The coupled rod-cord-cargo system with a pluggable aerodynamic model.
 
@@ -132,7 +142,7 @@ class Simulator:
         aerodynamic model's initial loads."""
         s0 = self.initial_state
         p = self.params
-        y = np.zeros(10)
+        y = np.zeros(dyn.N_STATE)
         y[0:2] = s0.canopy_position
         y[2] = s0.pitch
         y[3:5] = np.asarray(s0.canopy_position) + np.asarray(s0.cargo_position)
@@ -143,6 +153,9 @@ class Simulator:
         self._rest = np.array([p.cord_rest_length, p.cord_rest_length])
         self._theta_rel = [np.zeros(p.nodes_per_half - 1), np.zeros(p.nodes_per_half - 1)]
         self._h_hint = 0.0
+        self._spin = 0.0
+        self._last_diff = None
+        self._last_aero_diff = None
         self._shape = CanopyShape.straight(p.half_length, p.nodes_per_half, p.rod_density)
         self._pv = np.zeros(dyn.N_PARAMS)
         self._pv[dyn.P_MCARGO] = p.cargo_mass
@@ -167,23 +180,30 @@ class Simulator:
         self._pv[dyn.P_H01] = rest[0]
         self._pv[dyn.P_H02] = rest[1]
 
-    def _set_shape_params(self, shape: CanopyShape):
-        pv = self._pv
-        pv[dyn.P_MROD] = shape.mass
-        pv[dyn.P_MAIR] = self.params.air_density * max(shape.volume, 0.0)
-        pv[dyn.P_INERTIA] = shape.inertia
-        pv[dyn.P_BCX], pv[dyn.P_BCY] = shape.com
-        pv[dyn.P_B1X], pv[dyn.P_B1Y] = shape.half1[-1]
-        pv[dyn.P_B2X], pv[dyn.P_B2Y] = shape.half2[-1]
+    def _shape_entries(self, shape: CanopyShape) -> np.ndarray:
+        """pv entries P_MAIR..P_B2Y of a shape: air mass, inertia, centre of mass, rod ends."""
+        return np.array([self.params.air_density * max(shape.volume, 0.0), shape.inertia,
+                         shape.com[0], shape.com[1], shape.half1[-1, 0], shape.half1[-1, 1],
+                         shape.half2[-1, 0], shape.half2[-1, 1]])
 
-    def _set_loads(self, loads: AeroLoads):
-        for name, value in (("drag_area", loads.drag_area), ("lift_area", loads.lift_area),
-                            ("moment_volume", loads.moment_volume)):
-            if not math.isfinite(value):
-                raise SimulationError(f"aerodynamic model returned {name}={value}")
-        self._pv[dyn.P_CDA] = loads.drag_area
-        self._pv[dyn.P_CLA] = loads.lift_area
-        self._pv[dyn.P_CMAC] = loads.moment_volume
+    def _set_shape_params(self, shape: CanopyShape, rates=None):
+        self._pv[dyn.P_MROD] = shape.mass
+        self._pv[dyn.P_MAIR:dyn.P_B2Y + 1] = self._shape_entries(shape)
+        self._pv[dyn.P_RATE:dyn.P_AERO_RATE] = 0.0 if rates is None else rates
+
+    def _set_loads(self, loads: AeroLoads, dt: float | None = None):
+        """Load the aerodynamic products into pv; for a model with smooth loads, also their
+        rates at the next step's midpoint, so that the ODE extrapolates them through the step."""
+        new = np.array([loads.drag_area, loads.lift_area, loads.moment_volume])
+        if not np.all(np.isfinite(new)):
+            raise SimulationError(f"aerodynamic model returned non-finite loads {new}")
+        rates = np.zeros(3)
+        if dt is not None and self.aero.smooth:
+            diff = (new - self._pv[dyn.P_CDA:dyn.P_CMAC + 1]) / dt
+            rates = _midpoint_rates(diff, self._last_aero_diff, dt)
+            self._last_aero_diff = (diff, dt)
+        self._pv[dyn.P_CDA:dyn.P_CMAC + 1] = new
+        self._pv[dyn.P_AERO_RATE:] = rates
 
     def _kinematics(self, shape: CanopyShape, previous: CanopyShape | None = None) -> Kinematics:
         y = self._y
@@ -193,18 +213,19 @@ class Simulator:
                           pitch_rate=float(y[7]), wind=self._wind)
 
     # ------------------------------------------------------------------ shape
-    def _solve_shape(self, y, loads: AeroLoads | None):
-        """Step 2: both halves' quasi-static shapes for the cargo at its new position."""
+    def _solve_shape(self, y, loads: AeroLoads | None, tau: float = 0.0):
+        """Step 2: both halves' quasi-static shapes for the cargo at its new position; the
+        cords' damping uses their rate of stretch at the time tau (s) of the step."""
         p, o = self.params, self.options
         psi = y[2]
         rel = y[3:5] - y[0:2]
-        cords = dyn.cord_forces(y, self._pv)
+        cords = dyn.cord_forces(y, self._pv, tau)
         halves, thetas = [], []
         for i in range(2):
             alpha = psi + (0.0 if i == 0 else math.pi)
             q = self._zero_load if loads is None or loads.normal_load is None \
                 else loads.normal_load[i]
-            damping = p.cord_damping * cords[8 + i]
+            damping = p.cord_damping * cords[10 + i]
             theta0 = self._theta_rel[i] + alpha
             th, _, status, _, pivot = kernels.hanging_half(
                 theta0, alpha, self._seg, p.bending_stiffness, self._weight, q, rel[0], rel[1],
@@ -266,41 +287,75 @@ class Simulator:
                                    f"Runge-Kutta substeps at t={self._time:.6g} s")
         if status != dyn.ODE_OK or not np.all(np.isfinite(y)):
             raise SimulationError(f"non-finite state in the ODE step at t={self._time:.6g} s")
-        # 2. shape and tension, with momentum-conserving change of the mass distribution
+        # 2. shape and tension; the shape entries were extrapolated through the step at the
+        #    rates estimated for its midpoint, and the remaining jump conserves the canopy's
+        #    generalized momentum
         previous = self._shape
-        shape, theta = self._solve_shape(y, self._loads)
-        self._remap_velocities(y, previous, shape)
+        shape, theta = self._solve_shape(y, self._loads, dt)
+        entries_old = self._pv[dyn.P_MAIR:dyn.P_B2Y + 1].copy()
+        rates_old = self._pv[dyn.P_RATE:dyn.P_AERO_RATE].copy()
+        entries = self._shape_entries(shape)
+        diff = np.append((entries - entries_old) / dt, kernels.deformation_angular_momentum(
+            shape.half1, shape.half2, previous.half1, previous.half2, self.params.rod_density,
+            dt))
+        # rates at the next step's midpoint, extrapolated from the last two backward
+        # differences (second order; the last difference alone would make the scheme first
+        # order through the rate-dependent inertial terms)
+        rates = _midpoint_rates(diff, self._last_diff, dt)
+        predicted = entries_old + dt * rates_old
+        kinetic = self._kinetic(y, predicted, shape.mass)
+        self._remap_velocities(y, shape.mass, (predicted, rates_old, self._spin),
+                               (entries, rates[:-1], rates[-1]))
+        y[11] += self._kinetic(y, entries, shape.mass) - kinetic
         if not np.all(np.isfinite(y)):
             raise SimulationError(f"non-finite state after the shape update at "
                                   f"t={self._time + dt:.6g} s")
+        self._last_diff = (diff, dt)
+        self._spin = rates[-1]
         self._y, self._h_hint, self._theta_rel, self._shape = y, h_next, theta, shape
         self._time += dt
-        self._set_shape_params(shape)
+        self._set_shape_params(shape, rates[:-1])
         # 3. aerodynamics with the new geometry and velocities
         self._loads = self.aero.advance(dt, self._kinematics(shape, previous))
-        self._set_loads(self._loads)
+        self._set_loads(self._loads, dt)
         self._state = self._make_state()
         return self._state
 
-    def _remap_velocities(self, y, old: CanopyShape, new: CanopyShape):
-        """Conserve the canopy's momentum p = M(shape) (V, omega) across a shape change."""
-        rho_a = self.params.air_density
+    def _kinetic(self, y, entries, rod_mass):
+        """Kinetic energy (J) of canopy, entrained air (relative to the wind) and cargo."""
+        v = y[5:7]
+        om = y[7]
+        c = rotation(y[2]) @ entries[2:4]
+        rv = v - self._wind
+        return float(0.5 * rod_mass * v @ v + rod_mass * om * (c[0] * v[1] - c[1] * v[0])
+                     + 0.5 * entries[1] * om * om + 0.5 * entries[0] * rv @ rv
+                     + 0.5 * self.params.cargo_mass * y[8:10] @ y[8:10])
+
+    def _remap_velocities(self, y, rod_mass, old, new):
+        """Conserve the canopy's generalized momentum across the jump of its shape entries.
+
+        ``old`` and ``new`` are (entries, rates, spin): the shape entries in pv order (air mass,
+        inertia, centre of mass, rod ends), their rates, and the angular momentum of the rod's
+        deformation motion. The momentum is p_V = (m_r + m_a) V + m_r (omega ez x c + dc/dt)
+        and p_psi = I omega + m_r c x V + spin. Captured air was at rest in the wind; released
+        air leaves with the canopy's velocity.
+        """
+        (e_old, r_old, s_old), (e_new, r_new, s_new) = old, new
         w = self._wind
         v = y[5:7]
         om = y[7]
         rot = rotation(y[2])
-        c_old = rot @ old.com
-        c_new = rot @ new.com
-        ma_old = rho_a * max(old.volume, 0.0)
-        ma_new = rho_a * max(new.volume, 0.0)
-        mr = old.mass
-        lin = mr * (v + om * np.array([-c_old[1], c_old[0]])) + ma_old * (v - w) + ma_new * w
-        ang = old.inertia * om + mr * (c_old[0] * v[1] - c_old[1] * v[0])
-        mt = mr + ma_new
+        c_old = rot @ e_old[2:4]
+        c_new = rot @ e_new[2:4]
+        mr = rod_mass
+        kept = min(e_old[0], e_new[0])
+        lin = (mr * (v + om * np.array([-c_old[1], c_old[0]]) + rot @ r_old[2:4])
+               + kept * (v - w) + e_new[0] * w - mr * (rot @ r_new[2:4]))
+        ang = e_old[1] * om + mr * (c_old[0] * v[1] - c_old[1] * v[0]) + s_old - s_new
+        mt = mr + e_new[0]
         a = np.array([[mt, 0.0, -mr * c_new[1]], [0.0, mt, mr * c_new[0]],
-                      [-mr * c_new[1], mr * c_new[0], new.inertia]])
-        sol = np.linalg.solve(a, np.array([lin[0], lin[1], ang]))
-        y[5:8] = sol
+                      [-mr * c_new[1], mr * c_new[0], e_new[1]]])
+        y[5:8] = np.linalg.solve(a, np.array([lin[0], lin[1], ang]))
 
     # ------------------------------------------------------------------ outputs
     def _make_state(self) -> SimState:
@@ -336,19 +391,35 @@ class Simulator:
         """The aerodynamic loads in force for the next step."""
         return self._loads
 
+    def momentum(self) -> np.ndarray:
+        """Total linear momentum (kg m/s) of rod, entrained air (relative to the wind) and
+        cargo. The rod's centre of mass moves with the rigid motion and with the shape's
+        current rate of change (the rate the ODE uses in this step)."""
+        y, pv = self._y, self._pv
+        rot = rotation(y[2])
+        c = rot @ pv[dyn.P_BCX:dyn.P_BCY + 1]
+        cdot = rot @ pv[dyn.P_RATE + dyn.P_BCX - 1:dyn.P_RATE + dyn.P_BCY]
+        v = y[5:7]
+        v_cm = v + y[7] * np.array([-c[1], c[0]]) + cdot
+        return (pv[dyn.P_MROD] * v_cm + pv[dyn.P_MAIR] * (v - self._wind)
+                + self.params.cargo_mass * y[8:10])
+
     def energy(self) -> dict[str, float]:
-        """Mechanical energy (J): kinetic (rod, entrained air relative to the wind, cargo),
-        cord elastic, bending and gravitational (zero at y = 0)."""
+        """Energy audit (J).
+
+        ``kinetic`` (rod, entrained air relative to the wind, cargo), ``elastic`` (cords),
+        ``bending`` (both halves), ``gravitational`` (zero at y = 0) and their ``total``; and
+        the work done since reset by the aerodynamic loads (``work_aero``), by the change of
+        the mass matrix (``work_mass_change``: the captured air, and the rod's mass
+        redistribution, whose deformation motion the quasi-static shape omits) and by the
+        cords' damping (``work_cord_damping``). ``total - work_*`` is conserved up to the
+        time-discretization error of the staggered step.
+        """
         p = self.params
         y = self._y
         shape = self._shape
         c = rotation(y[2]) @ shape.com
-        v, om = y[5:7], y[7]
-        mr = shape.mass
-        ma = p.air_density * max(shape.volume, 0.0)
-        kin = (0.5 * mr * v @ v + mr * om * (c[0] * v[1] - c[1] * v[0])
-               + 0.5 * shape.inertia * om * om + 0.5 * ma * np.sum((v - self._wind) ** 2)
-               + 0.5 * p.cargo_mass * y[8:10] @ y[8:10])
+        kin = self._kinetic(y, self._shape_entries(shape), shape.mass)
         cords = dyn.cord_forces(y, self._pv)
         stretch = np.maximum(cords[0:2] - self._rest, 0.0)
         elastic = 0.5 * p.cord_stiffness * float(stretch @ stretch)
@@ -356,7 +427,8 @@ class Simulator:
         for th in self._theta_rel:
             dth = np.diff(th)
             bending += 0.5 * p.bending_stiffness / self._seg * (2.0 * th[0] ** 2 + dth @ dth)
-        grav = p.gravity * (mr * (y[1] + c[1]) + p.cargo_mass * y[4])
-        return {"kinetic": float(kin), "elastic": elastic, "bending": float(bending),
-                "gravitational": float(grav),
-                "total": float(kin + elastic + bending + grav)}
+        grav = p.gravity * (shape.mass * (y[1] + c[1]) + p.cargo_mass * y[4])
+        return {"kinetic": kin, "elastic": elastic, "bending": float(bending),
+                "gravitational": float(grav), "total": float(kin + elastic + bending + grav),
+                "work_aero": float(y[10]), "work_mass_change": float(y[11]),
+                "work_cord_damping": float(y[12])}

@@ -70,22 +70,33 @@ def canopy_properties_numpy(half1, half2, rho):
     return mass, first / mass, inertia, 0.5 * vol, 0.5 * rim, abs(area)
 
 
-def two_body_rhs_numpy(y, pv):
-    """NumPy version of dynamics.rhs: builds the 3x3 mass matrix and solves it."""
+def two_body_rhs_numpy(y, pv, tau=0.0):
+    """NumPy version of dynamics.rhs (mechanical part): the shape entries extrapolated to tau,
+    the 3x3 mass matrix M, and M qddot = Q + centripetal - Coriolis (-2 m_r omega ez x dc/dt)
+    - captured-air force, with the torque -dI/dt omega."""
     from parachute_env.physics import dynamics as dyn
 
+    rates = pv[dyn.P_RATE:dyn.P_AERO_RATE]
+    arates = pv[dyn.P_AERO_RATE:]
+    ent = pv[dyn.P_MAIR:dyn.P_B2Y + 1] + tau * rates
+    ma, inertia, bcm, b1, b2 = ent[0], ent[1], ent[2:4], ent[4:6], ent[6:8]
+    mdot = rates[0]
+    if ma <= 0.0:
+        ma, mdot = 0.0, 0.0
     psi = y[2]
     rot = np.array([[np.cos(psi), -np.sin(psi)], [np.sin(psi), np.cos(psi)]])
     r, v, om = y[0:2], y[5:7], y[7]
     rc, vc = y[3:5], y[8:10]
-    mr, ma, inertia = pv[dyn.P_MROD], pv[dyn.P_MAIR], pv[dyn.P_INERTIA]
-    c = rot @ pv[[dyn.P_BCX, dyn.P_BCY]]
+    mr = pv[dyn.P_MROD]
+    wind = pv[[dyn.P_WINDX, dyn.P_WINDY]]
+    c = rot @ bcm
+    cdot = rot @ rates[2:4]
     g = np.array([0.0, -pv[dyn.P_G]])
     f = mr * g
     m = cross2(c, mr * g)
     fc = pv[dyn.P_MCARGO] * g
-    for i in range(2):
-        p = rot @ pv[[dyn.P_B1X + 2 * i, dyn.P_B1Y + 2 * i]]
+    for i, b in enumerate((b1, b2)):
+        p = rot @ b
         dvec = r + p - rc
         h = np.linalg.norm(dvec)
         e = dvec / h
@@ -96,11 +107,16 @@ def two_body_rhs_numpy(y, pv):
         f = f - t * e
         m = m + cross2(p, -t * e)
         fc = fc + t * e
-    u = pv[[dyn.P_WINDX, dyn.P_WINDY]] - v
+    u = wind - v
     q = 0.5 * pv[dyn.P_RHOA] * np.linalg.norm(u)
-    f = f + q * (pv[dyn.P_CDA] * u + pv[dyn.P_CLA] * np.array([-u[1], u[0]]))
-    m = m + q * np.linalg.norm(u) * pv[dyn.P_CMAC]
+    cda, cla, cmac = pv[[dyn.P_CDA, dyn.P_CLA, dyn.P_CMAC]] + tau * arates
+    f = f + q * (cda * u + cla * np.array([-u[1], u[0]]))
+    m = m + q * np.linalg.norm(u) * cmac
     mt = mr + ma
     mass = np.array([[mt, 0, -mr * c[1]], [0, mt, mr * c[0]], [-mr * c[1], mr * c[0], inertia]])
-    acc = np.linalg.solve(mass, np.array([f[0] + mr * om**2 * c[0], f[1] + mr * om**2 * c[1], m]))
+    ez_cdot = np.array([-cdot[1], cdot[0]])
+    gen = np.array([f[0] + mr * om**2 * c[0], f[1] + mr * om**2 * c[1], m])
+    gen[:2] += -2.0 * mr * om * ez_cdot - max(mdot, 0.0) * (v - wind)
+    gen[2] -= rates[1] * om
+    acc = np.linalg.solve(mass, gen)
     return np.concatenate([v, [om], vc, acc, fc / pv[dyn.P_MCARGO]])

@@ -102,6 +102,9 @@ class Aerodynamics(ABC):
     """An aerodynamic model for the simulator."""
 
     name = "base"
+    #: True if the loads vary smoothly in time: the simulator then extrapolates them linearly
+    #: through each ODE step (second order in dt). False: they are frozen during a step.
+    smooth = False
 
     @abstractmethod
     def reset(self, kinematics: Kinematics) -> AeroLoads:

@@ -30,6 +30,7 @@ class LumpedDrag(Aerodynamics):
     """Constant drag coefficient times the current projected area (Eq. 17)."""
 
     name = "lumped"
+    smooth = True
 
     def __init__(self, params: ParachuteParams):
         self.params = params

@@ -37,7 +37,14 @@ P_MROD, P_MAIR, P_INERTIA, P_BCX, P_BCY = 0, 1, 2, 3, 4
 P_B1X, P_B1Y, P_B2X, P_B2Y = 5, 6, 7, 8
 P_MCARGO, P_K, P_H01, P_H02, P_DAMP, P_G = 9, 10, 11, 12, 13, 14
 P_RHOA, P_CDA, P_CLA, P_CMAC, P_WINDX, P_WINDY = 15, 16, 17, 18, 19, 20
-N_PARAMS = 21
+# rates (per second) of the shape-dependent entries 1-8, for their linear extrapolation in a step
+P_RATE = 21
+# rates (per second) of the aerodynamic products P_CDA, P_CLA, P_CMAC (zero: frozen loads)
+P_AERO_RATE = 29
+N_PARAMS = 32
+# state: 10 mechanical entries, then the accumulated work (J) of the aerodynamic loads, of the
+# mass-matrix change (entrained air and rod mass redistribution) and of the cords' damping
+N_STATE = 13
 
 ODE_OK = 0
 ODE_TOO_MANY_STEPS = 1
@@ -45,19 +52,22 @@ ODE_NONFINITE = 2
 
 
 @njit(cache=True)
-def cord_forces(y, pv):
+def cord_forces(y, pv, tau=0.0):
     """Cord geometry and tensions for state y.
 
-    Returns (h1, h2, T1, T2, e1x, e1y, e2x, e2y, hdot1, hdot2): lengths (m), tensions (N, >= 0),
-    the unit vectors from the cargo toward rod end i, and the lengths' rates (m/s).
+    Returns (h1, h2, T1, T2, e1x, e1y, e2x, e2y, hdot1, hdot2, hdot_rigid1, hdot_rigid2):
+    lengths (m), tensions (N, >= 0), the unit vectors from the cargo toward rod end i, the
+    lengths' rates (m/s) including the ends' motion in the body frame (the rates in pv), and
+    the rates from the rigid motion alone, which drive the damping. ``tau`` (s) is the time in
+    the step at which the rod ends are taken.
     """
     cs = np.cos(y[2])
     sn = np.sin(y[2])
     om = y[7]
-    out = np.empty(10)
+    out = np.empty(12)
     for i in range(2):
-        bx = pv[P_B1X + 2 * i]
-        by = pv[P_B1Y + 2 * i]
+        bx = pv[P_B1X + 2 * i] + tau * pv[P_RATE + P_B1X - 1 + 2 * i]
+        by = pv[P_B1Y + 2 * i] + tau * pv[P_RATE + P_B1Y - 1 + 2 * i]
         px = cs * bx - sn * by
         py = sn * bx + cs * by
         dx = y[0] + px - y[3]
@@ -65,62 +75,136 @@ def cord_forces(y, pv):
         h = np.hypot(dx, dy)
         ex = dx / h
         ey = dy / h
-        vtx = y[5] - om * py - y[8]
-        vty = y[6] + om * px - y[9]
-        hdot = ex * vtx + ey * vty
+        # rate of stretch from the rigid motion, and from the end's own motion in the body
+        # frame; the damping force uses the rigid part (an explicit coupling of damping with
+        # the quasi-static shape would be unstable for c * compliance > dt)
+        hdot = ex * (y[5] - om * py - y[8]) + ey * (y[6] + om * px - y[9])
+        rbx = pv[P_RATE + P_B1X - 1 + 2 * i]
+        rby = pv[P_RATE + P_B1Y - 1 + 2 * i]
+        hdot_shape = ex * (cs * rbx - sn * rby) + ey * (sn * rbx + cs * rby)
         t = cord_tension(h, pv[P_H01 + i], pv[P_K], pv[P_DAMP] * hdot)
         out[i] = h
         out[2 + i] = t
         out[4 + 2 * i] = ex
         out[5 + 2 * i] = ey
-        out[8 + i] = hdot
+        out[8 + i] = hdot + hdot_shape
+        out[10 + i] = hdot
     return out
 
 
 @njit(cache=True)
-def rhs(y, pv):
-    """Time derivative of the 10-vector y (see module docstring)."""
+def shape_entry(pv, index, tau):
+    """Entry ``index`` (one of P_MAIR..P_B2Y) of pv extrapolated to the time tau in the step."""
+    return pv[index] + tau * pv[P_RATE + index - 1]
+
+
+@njit(cache=True)
+def rhs(y, pv, tau=0.0):
+    """Time derivative of the state y at the time tau (s) after the start of the step.
+
+    The shape-dependent entries of pv (entrained air mass, inertia, centre of mass, rod ends)
+    move linearly in tau at their rates pv[P_RATE:P_AERO_RATE], the aerodynamic products at
+    pv[P_AERO_RATE:] (zero for a model whose loads are frozen in a step). The equations are
+    Lagrange's for the
+    rod's kinetic energy with its deformation velocity kept to first order (docs/model.md),
+    which keeps them Galilean invariant: a Coriolis force -2 m_r omega e_z x dc/dt and a
+    torque -dI/dt omega. The air is captured at rest relative to the wind (the d(m)/dt V term
+    of d(m V)/dt, Eqs. 17, 27-28); released air leaves at the canopy's velocity.
+
+    Entries 10-12 of y accumulate the work (J) of the non-conservative terms, so that
+    kinetic + elastic + bending + gravitational energy minus their sum is conserved: the
+    aerodynamic loads, the mass change (energy given to the captured air or taken away by the
+    released air, and the rod's exchange with the deformation motion that the quasi-static
+    shape omits) and the cords' damping (with the no-push clamp).
+    """
     cs = np.cos(y[2])
     sn = np.sin(y[2])
     om = y[7]
     mr = pv[P_MROD]
-    mt = mr + pv[P_MAIR]
+    mair = shape_entry(pv, P_MAIR, tau)
+    # air is captured at rest relative to the wind (a force -dm/dt (V - wind)); released air
+    # leaves with the canopy's velocity (no force); the air mass cannot become negative
+    mdot = pv[P_RATE + P_MAIR - 1]
+    if mair <= 0.0:
+        mair = 0.0
+        mdot = 0.0
+    mt = mr + mair
     g = pv[P_G]
-    cx = cs * pv[P_BCX] - sn * pv[P_BCY]
-    cy = sn * pv[P_BCX] + cs * pv[P_BCY]
-    c = cord_forces(y, pv)
+    bcx = shape_entry(pv, P_BCX, tau)
+    bcy = shape_entry(pv, P_BCY, tau)
+    cx = cs * bcx - sn * bcy
+    cy = sn * bcx + cs * bcy
+    rbx = pv[P_RATE + P_BCX - 1]
+    rby = pv[P_RATE + P_BCY - 1]
+    cdx = cs * rbx - sn * rby
+    cdy = sn * rbx + cs * rby
+    c = cord_forces(y, pv, tau)
     t1, t2 = c[2], c[3]
     e1x, e1y, e2x, e2y = c[4], c[5], c[6], c[7]
     fx = -t1 * e1x - t2 * e2x
     fy = -t1 * e1y - t2 * e2y - mr * g
-    p1x = cs * pv[P_B1X] - sn * pv[P_B1Y]
-    p1y = sn * pv[P_B1X] + cs * pv[P_B1Y]
-    p2x = cs * pv[P_B2X] - sn * pv[P_B2Y]
-    p2y = sn * pv[P_B2X] + cs * pv[P_B2Y]
+    b1x = shape_entry(pv, P_B1X, tau)
+    b1y = shape_entry(pv, P_B1Y, tau)
+    b2x = shape_entry(pv, P_B2X, tau)
+    b2y = shape_entry(pv, P_B2Y, tau)
+    p1x = cs * b1x - sn * b1y
+    p1y = sn * b1x + cs * b1y
+    p2x = cs * b2x - sn * b2y
+    p2y = sn * b2x + cs * b2y
     mo = -(p1x * t1 * e1y - p1y * t1 * e1x) - (p2x * t2 * e2y - p2y * t2 * e2x) - cx * mr * g
+    rvx = y[5] - pv[P_WINDX]
+    rvy = y[6] - pv[P_WINDY]
     # aerodynamics: free stream u = wind - V
-    ux = pv[P_WINDX] - y[5]
-    uy = pv[P_WINDY] - y[6]
-    umag = np.hypot(ux, uy)
+    umag = np.hypot(rvx, rvy)
+    maero = 0.0
     if umag > 0.0:
         q = 0.5 * pv[P_RHOA] * umag
-        fx += q * (pv[P_CDA] * ux - pv[P_CLA] * uy)
-        fy += q * (pv[P_CDA] * uy + pv[P_CLA] * ux)
-        mo += q * umag * pv[P_CMAC]
-    # mass matrix [[mt, 0, -mr cy], [0, mt, mr cx], [-mr cy, mr cx, I]] a = rhs
-    r0 = fx + mr * om * om * cx
-    r1 = fy + mr * om * om * cy
-    r2 = mo
+        cda = pv[P_CDA] + tau * pv[P_AERO_RATE]
+        cla = pv[P_CLA] + tau * pv[P_AERO_RATE + 1]
+        faero_x = -q * (cda * rvx - cla * rvy)
+        faero_y = -q * (cda * rvy + cla * rvx)
+        maero = q * umag * (pv[P_CMAC] + tau * pv[P_AERO_RATE + 2])
+        fx += faero_x
+        fy += faero_y
+        mo += maero
+    else:
+        faero_x = 0.0
+        faero_y = 0.0
+    # Lagrange's equations with the shape moving at its rates (first order in them):
+    # translation  mt a + mr alpha ez x c = F + mr omega^2 c - 2 mr omega ez x cdot - capture (V-w)
+    # rotation     I alpha + mr c x a = M - Idot omega
+    capture = mdot if mdot > 0.0 else 0.0
+    idot = pv[P_RATE + P_INERTIA - 1]
+    r0 = fx + mr * om * om * cx + 2.0 * mr * om * cdy - capture * rvx
+    r1 = fy + mr * om * om * cy - 2.0 * mr * om * cdx - capture * rvy
+    r2 = mo - idot * om
     a02 = -mr * cy
     a12 = mr * cx
-    inertia = pv[P_INERTIA]
+    inertia = shape_entry(pv, P_INERTIA, tau)
     # Schur complement on the rotation
     s = inertia - (a02 * a02 + a12 * a12) / mt
     alpha = (r2 - (a02 * r0 + a12 * r1) / mt) / s
     ax = (r0 - a02 * alpha) / mt
     ay = (r1 - a12 * alpha) / mt
     mc = pv[P_MCARGO]
-    dy = np.empty(10)
+    acx = (t1 * e1x + t2 * e2x) / mc
+    acy = (t1 * e1y + t2 * e2y) / mc - g
+    # power balance: p_mass = d(rigid kinetic energy)/dt - power of the applied forces
+    vx, vy = y[5], y[6]
+    vdotc_perp = -vx * cy + vy * cx  # V . (ez x c)
+    adotc_perp = -ax * cy + ay * cx
+    dkin = (mr * (vx * ax + vy * ay) + mair * (rvx * ax + rvy * ay)
+            + 0.5 * mdot * (rvx * rvx + rvy * rvy)
+            + mr * (alpha * vdotc_perp + om * adotc_perp - om * om * (vx * cx + vy * cy)
+                    + om * (-vx * cdy + vy * cdx))
+            + inertia * om * alpha + 0.5 * idot * om * om
+            + mc * (y[8] * acx + y[9] * acy))
+    p_applied = fx * vx + fy * vy + mo * om + mc * (y[8] * acx + y[9] * acy)
+    p_cord = 0.0
+    for i in range(2):
+        stretch = max(c[i] - pv[P_H01 + i], 0.0)
+        p_cord -= (c[2 + i] - pv[P_K] * stretch) * c[8 + i]
+    dy = np.empty(N_STATE)
     dy[0] = y[5]
     dy[1] = y[6]
     dy[2] = y[7]
@@ -129,8 +213,11 @@ def rhs(y, pv):
     dy[5] = ax
     dy[6] = ay
     dy[7] = alpha
-    dy[8] = (t1 * e1x + t2 * e2x) / mc
-    dy[9] = (t1 * e1y + t2 * e2y) / mc - g
+    dy[8] = acx
+    dy[9] = acy
+    dy[10] = faero_x * vx + faero_y * vy + maero * om
+    dy[11] = dkin - p_applied
+    dy[12] = p_cord
     return dy
 
 
@@ -156,20 +243,22 @@ def integrate(y0, pv, duration, h_hint, rtol, atol, max_steps):
     y = y0.copy()
     t = 0.0
     hn = h_hint if h_hint > 0.0 else duration
-    k1 = rhs(y, pv)
+    k1 = rhs(y, pv, t)
     n = 0
     while t < duration:
         if n >= max_steps:
             return y, hn, n, ODE_TOO_MANY_STEPS
         last = t + hn >= duration * (1.0 - 1e-12)
         h = duration - t if last else hn
-        k2 = rhs(y + h * (_A21 * k1), pv)
-        k3 = rhs(y + h * (_A31 * k1 + _A32 * k2), pv)
-        k4 = rhs(y + h * (_A41 * k1 + _A42 * k2 + _A43 * k3), pv)
-        k5 = rhs(y + h * (_A51 * k1 + _A52 * k2 + _A53 * k3 + _A54 * k4), pv)
-        k6 = rhs(y + h * (_A61 * k1 + _A62 * k2 + _A63 * k3 + _A64 * k4 + _A65 * k5), pv)
+        k2 = rhs(y + h * (_A21 * k1), pv, t + _C2 * h)
+        k3 = rhs(y + h * (_A31 * k1 + _A32 * k2), pv, t + _C3 * h)
+        k4 = rhs(y + h * (_A41 * k1 + _A42 * k2 + _A43 * k3), pv, t + _C4 * h)
+        k5 = rhs(y + h * (_A51 * k1 + _A52 * k2 + _A53 * k3 + _A54 * k4), pv,
+                 t + _C5 * h)
+        k6 = rhs(y + h * (_A61 * k1 + _A62 * k2 + _A63 * k3 + _A64 * k4 + _A65 * k5), pv,
+                 t + h)
         ynew = y + h * (_B1 * k1 + _B3 * k3 + _B4 * k4 + _B5 * k5 + _B6 * k6)
-        k7 = rhs(ynew, pv)
+        k7 = rhs(ynew, pv, t + h)
         err = h * (_E1 * k1 + _E3 * k3 + _E4 * k4 + _E5 * k5 + _E6 * k6 + _E7 * k7)
         enorm = 0.0
         for i in range(10):

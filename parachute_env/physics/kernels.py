@@ -325,72 +325,112 @@ def cord_tension(h, h0, k, damping_force):
 
 
 @njit(cache=True)
-def _tip_after_solve(theta, p0, p1, alpha, d, b, w, pnode, cx, cy, k, h0, damping_force,
-                     tol, maxiter, max_step):
-    """Solve the elastica with the cord force of a tip at (p0, p1); return the new tip."""
-    ex = cx - p0
-    ey = cy - p1
-    h = np.hypot(ex, ey)
-    t = cord_tension(h, h0, k, damping_force)
-    fx = t * ex / h
-    fy = t * ey / h
-    th, status, _it, piv = elastica_newton(theta, alpha, d, b, fx, fy, w, pnode, tol, maxiter,
-                                          max_step)
-    tx = 0.0
-    ty = 0.0
-    for j in range(th.shape[0]):
-        tx += d * np.cos(th[j])
-        ty += d * np.sin(th[j])
-    return th, tx, ty, t, status, piv
-
-
-@njit(cache=True)
-def hanging_half(theta0, alpha, d, b, w, pnode, cx, cy, k, h0, damping_force, rtol, maxiter):
-    """Shape of a half rod whose tip hangs on an elastic cord tied at the point (cx, cy).
-
-    Solves the fixed point "shape -> tip -> cord tension -> shape" (Sec. V) by Newton's method
-    on the tip position with a finite-difference Jacobian; each evaluation is a warm-started
-    elastica solve. Stops when the tip moves by less than rtol * d. Returns
-    (theta, tension, status, iterations, min_pivot).
-    """
-    etol = 1e-12
-    emax = 60
-    mstep = 0.5
-    theta = theta0.copy()
+def _cord_pull(theta, d, ax, ay, k, h0, damping_force):
+    """Tip position, cord force on the tip (toward the anchor (ax, ay)) and cord data."""
     tx = 0.0
     ty = 0.0
     for j in range(theta.shape[0]):
         tx += d * np.cos(theta[j])
         ty += d * np.sin(theta[j])
-    fd = 1e-6 * d * theta.shape[0]
+    ex = ax - tx
+    ey = ay - ty
+    h = np.hypot(ex, ey)
+    ex /= h
+    ey /= h
+    t = cord_tension(h, h0, k, damping_force)
+    return t * ex, t * ey, t, h, ex, ey
+
+
+@njit(cache=True)
+def hanging_half(theta0, alpha, d, b, w, pnode, ax, ay, k, h0, damping_force, rtol, maxiter):
+    """Shape of a half rod whose tip hangs on an elastic cord tied at the point (ax, ay).
+
+    The cord is part of the equilibrium: its force k (h - h0) (+ a frozen damping force,
+    N) toward the anchor depends on the tip, so Newton's method solves shape and tension
+    together (the converged state of the paper's shape-tension iteration, Sec. V). The cord
+    adds the symmetric rank-2 term d^2 n_k^T [k e e^T + (T/h)(I - e e^T)] n_l to the
+    Jacobian, solved with the Woodbury identity on top of the tridiagonal (or dense) elastica
+    Jacobian. Converged when the largest angle update is below rtol (rad). Returns
+    (theta, tension, status, iterations, min_pivot).
+    """
+    theta = theta0.copy()
+    m = theta.shape[0]
+    max_step = 0.5
+    follower = False
+    for i in range(pnode.shape[0]):
+        if pnode[i] != 0.0:
+            follower = True
+            break
+    v0 = np.empty(m)
+    v1 = np.empty(m)
     for it in range(1, maxiter + 1):
-        th0, gx, gy, t0, st, piv = _tip_after_solve(theta, tx, ty, alpha, d, b, w, pnode, cx, cy,
-                                                    k, h0, damping_force, etol, emax, mstep)
-        if st != STATUS_CONVERGED:
-            return theta, t0, st, it, 0.0
-        r0 = gx - tx
-        r1 = gy - ty
-        if np.hypot(r0, r1) <= rtol * d:
-            return th0, t0, STATUS_CONVERGED, it, piv
-        # finite-difference Jacobian of the residual g(p) - p
-        _thx, gxx, gyx, _, st1, _ = _tip_after_solve(th0, tx + fd, ty, alpha, d, b, w, pnode,
-                                                    cx, cy, k, h0, damping_force, etol, emax,
-                                                    mstep)
-        _thy, gxy, gyy, _, st2, _ = _tip_after_solve(th0, tx, ty + fd, alpha, d, b, w, pnode,
-                                                    cx, cy, k, h0, damping_force, etol, emax,
-                                                    mstep)
-        if st1 != STATUS_CONVERGED or st2 != STATUS_CONVERGED:
-            return theta, t0, STATUS_MAXITER, it, 0.0
-        j00 = (gxx - gx) / fd - 1.0
-        j10 = (gyx - gy) / fd
-        j01 = (gxy - gx) / fd
-        j11 = (gyy - gy) / fd - 1.0
-        det = j00 * j11 - j01 * j10
-        if det == 0.0 or not np.isfinite(det):
-            # plain fixed-point step
-            tx, ty = gx, gy
+        fx, fy, t, h, ex, ey = _cord_pull(theta, d, ax, ay, k, h0, damping_force)
+        r = elastica_residual(theta, alpha, d, b, fx, fy, w, pnode)
+        kk = k if (h > h0 and t > 0.0) else 0.0
+        s1 = np.sqrt(kk)
+        s2 = np.sqrt(t / h)
+        for j in range(m):
+            nx = -np.sin(theta[j])
+            ny = np.cos(theta[j])
+            v0[j] = s1 * d * (nx * ex + ny * ey)
+            v1[j] = s2 * d * (-nx * ey + ny * ex)
+        if follower:
+            jac = elastica_jacobian_dense(theta, d, b, fx, fy, w, pnode)
+            for i in range(m):
+                for j in range(m):
+                    jac[i, j] += v0[i] * v0[j] + v1[i] * v1[j]
+            step = np.linalg.solve(jac, -r)
         else:
-            tx -= (j11 * r0 - j01 * r1) / det
-            ty -= (-j10 * r0 + j00 * r1) / det
-        theta = th0
+            diag, off = elastica_jacobian_tridiagonal(theta, d, b, fx, fy, w, pnode)
+            z = solve_tridiagonal(diag, off, -r)
+            y0 = solve_tridiagonal(diag, off, v0)
+            y1 = solve_tridiagonal(diag, off, v1)
+            c00 = 1.0 + v0 @ y0
+            c01 = v0 @ y1
+            c11 = 1.0 + v1 @ y1
+            g0 = v0 @ z
+            g1 = v1 @ z
+            det = c00 * c11 - c01 * c01
+            a0 = (c11 * g0 - c01 * g1) / det
+            a1 = (c00 * g1 - c01 * g0) / det
+            step = z - a0 * y0 - a1 * y1
+        big = 0.0
+        for j in range(m):
+            a = abs(step[j])
+            if not np.isfinite(a):
+                return theta, t, STATUS_NONFINITE, it, 0.0
+            if a > big:
+                big = a
+        if big > max_step:
+            step *= max_step / big
+        theta += step
+        if big < rtol:
+            fx, fy, t, h, ex, ey = _cord_pull(theta, d, ax, ay, k, h0, damping_force)
+            diag, off = elastica_jacobian_tridiagonal(theta, d, b, fx, fy, w, pnode)
+            return theta, t, STATUS_CONVERGED, it, min_pivot(diag, off)
     return theta, 0.0, STATUS_MAXITER, maxiter, 0.0
+
+
+@njit(cache=True)
+def deformation_angular_momentum(half1, half2, prev1, prev2, rho, dt):
+    """rho int b x db/dt dl (kg m^2/s) for nodes moving linearly from prev to half in dt.
+
+    The angular momentum about O of the rod's motion relative to the body frame; exact for
+    straight segments whose end points move at constant velocity.
+    """
+    h = 0.0
+    for k in range(2):
+        pts = half1 if k == 0 else half2
+        old = prev1 if k == 0 else prev2
+        for i in range(pts.shape[0] - 1):
+            ax, ay = pts[i, 0], pts[i, 1]
+            bx, by = pts[i + 1, 0], pts[i + 1, 1]
+            uax = (ax - old[i, 0]) / dt
+            uay = (ay - old[i, 1]) / dt
+            ubx = (bx - old[i + 1, 0]) / dt
+            uby = (by - old[i + 1, 1]) / dt
+            ds = np.hypot(bx - ax, by - ay)
+            h += rho * ds * ((ax * uay - ay * uax) / 3.0
+                             + (ax * uby - ay * ubx + bx * uay - by * uax) / 6.0
+                             + (bx * uby - by * ubx) / 3.0)
+    return h

@@ -22,7 +22,7 @@ def test_tip_deflection_matches_elliptic_integral_solution(load):
 
 @pytest.mark.parametrize("load", [1.0, 30.0])
 def test_second_order_convergence_with_node_count(load):
-    x, delta, _ = classical_cantilever(load)
+    _x, delta, _ = classical_cantilever(load)
     errors = []
     for n in (65, 129, 257, 513):
         s = solve_cantilever(2.0, 3.0, (0.0, -load * 3.0 / 4.0), n_nodes=n)

@@ -1,5 +1,7 @@
 """Each numba kernel against a slow NumPy reference."""
 
+import itertools
+
 import numpy as np
 import pytest
 
@@ -101,9 +103,17 @@ def test_two_body_rhs_matches_numpy_mass_matrix_solve(seed):
     pv[[dyn.P_RHOA, dyn.P_CDA, dyn.P_CLA, dyn.P_CMAC]] = [1.27, 1800.0, 50.0 * seed, 300.0]
     pv[[dyn.P_WINDX, dyn.P_WINDY]] = rng.standard_normal(2)
     y = np.concatenate([rng.standard_normal(2), [0.2 * seed], [1.0, -60.0],
-                        rng.standard_normal(5)])
-    np.testing.assert_allclose(dyn.rhs(y, pv), two_body_rhs_numpy(y, pv), rtol=1e-10,
+                        rng.standard_normal(5), np.zeros(3)])
+    np.testing.assert_allclose(dyn.rhs(y, pv)[:10], two_body_rhs_numpy(y, pv), rtol=1e-10,
                                atol=1e-12)
+    # with the shape entries moving: air captured (seed even) or released (seed odd)
+    pv[dyn.P_RATE:dyn.P_AERO_RATE] = rng.standard_normal(8) * [400, 50, 0.3, 0.3, 0.2, 0.2,
+                                                                0.2, 0.2]
+    pv[dyn.P_RATE] = (-1) ** seed * 300.0
+    pv[dyn.P_AERO_RATE:] = rng.standard_normal(3) * [100.0, 10.0, 50.0]
+    for tau in (0.0, 0.07):
+        np.testing.assert_allclose(dyn.rhs(y, pv, tau)[:10], two_body_rhs_numpy(y, pv, tau),
+                                   rtol=1e-10, atol=1e-12)
 
 
 def test_cord_cannot_push():
@@ -121,19 +131,19 @@ def test_integrator_converges_to_a_tight_reference_solution():
     pv[[dyn.P_BCX, dyn.P_BCY]] = [0.0, -1.0]
     pv[[dyn.P_B1X, dyn.P_B1Y, dyn.P_B2X, dyn.P_B2Y]] = [20.0, 0.0, -20.0, 0.0]
     pv[[dyn.P_MCARGO, dyn.P_K, dyn.P_H01, dyn.P_H02]] = [1000.0, 200.0, 10.0, 10.0]
-    y0 = np.zeros(10)
+    y0 = np.zeros(dyn.N_STATE)
     y0[3:5] = [0.5, -45.0]
     y0[8] = 1.0
     ref = solve_ivp(lambda t, y: dyn.rhs(y, pv), (0.0, 10.0), y0, method="DOP853",
-                    rtol=1e-13, atol=1e-13).y[:, -1]
+                    rtol=1e-13, atol=1e-13).y[:10, -1]
     errs = []
     for rtol in (1e-5, 1e-7, 1e-9, 1e-11):
-        y, _, n, status = dyn.integrate(y0, pv, 10.0, 0.0, rtol, rtol * 1e-2, 100000)
+        y, _, _n, status = dyn.integrate(y0, pv, 10.0, 0.0, rtol, rtol * 1e-2, 100000)
         assert status == dyn.ODE_OK
-        errs.append(np.max(np.abs(y - ref)) / np.max(np.abs(ref)))
+        errs.append(np.max(np.abs(y[:10] - ref)) / np.max(np.abs(ref)))
     assert errs[0] < 1e-4
     assert errs[-1] < 1e-9
-    assert all(b < a for a, b in zip(errs, errs[1:], strict=False))
+    assert all(b < a for a, b in itertools.pairwise(errs))
 
 
 def test_integrator_reports_too_many_steps():
@@ -141,7 +151,32 @@ def test_integrator_reports_too_many_steps():
     pv[[dyn.P_MROD, dyn.P_INERTIA, dyn.P_MCARGO, dyn.P_K, dyn.P_H01, dyn.P_H02]] = \
         [72.0, 9600.0, 1000.0, 200.0, 10.0, 10.0]
     pv[dyn.P_B1X], pv[dyn.P_B2X] = 20.0, -20.0
-    y0 = np.zeros(10)
+    y0 = np.zeros(dyn.N_STATE)
     y0[4] = -45.0
     *_, status = dyn.integrate(y0, pv, 10.0, 0.0, 1e-10, 1e-12, 3)
     assert status == dyn.ODE_TOO_MANY_STEPS
+
+
+@pytest.mark.parametrize("follower", [False, True])
+def test_hanging_half_matches_fixed_point_of_shape_and_tension(follower):
+    # the monolithic Newton solve equals the paper's iteration "shape -> tension -> shape"
+    from parachute_env.physics.elastica import solve_cantilever
+
+    n, length, b, w, k, h0 = 33, 20.0, 4.8e6, 17.64, 200.0, 40.0
+    anchor = np.array([3.0, -60.0])
+    q = np.linspace(5.0, 40.0, n) if follower else np.zeros(n)
+    th, tension, status, iters, pivot = kernels.hanging_half(
+        np.zeros(n - 1), 0.1, length / (n - 1), b, w, q, anchor[0], anchor[1], k, h0, 0.0,
+        1e-12, 50)
+    assert status == kernels.STATUS_CONVERGED and iters <= 8 and pivot > 0
+    shape, tip = None, np.array([length, 0.0])
+    for _ in range(200):
+        e = anchor - tip
+        h = np.linalg.norm(e)
+        t = k * (h - h0)
+        shape = solve_cantilever(length, b, t * e / h, 0.1, q, w, n, initial=shape)
+        if np.linalg.norm(shape.tip - tip) < 1e-13:
+            break
+        tip = shape.tip
+    np.testing.assert_allclose(th, shape.segment_angle, atol=1e-10)
+    assert tension == pytest.approx(t, rel=1e-10)

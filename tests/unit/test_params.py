@@ -4,8 +4,14 @@ import math
 
 import pytest
 
-from parachute_env import (InitialState, InvalidParameterError, ParachuteParams, SolverOptions,
-                           paper_initial_state, paper_params)
+from parachute_env import (
+    InitialState,
+    InvalidParameterError,
+    ParachuteParams,
+    SolverOptions,
+    paper_initial_state,
+    paper_params,
+)
 
 
 def test_default_bending_stiffness_is_derived_from_paper_E():

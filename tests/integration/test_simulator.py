@@ -1,0 +1,156 @@
+"""Integration tests of the staggered simulator in lumped mode: conservation laws, the
+steady-descent solution, symmetry, convergence in dt, cords, bad input."""
+
+import math
+
+import numpy as np
+import pytest
+
+from parachute_env import ConvergenceError, InvalidParameterError, SolverOptions
+from parachute_env.simulator import Simulator
+
+
+def test_steady_descent_velocity_matches_drag_balance():
+    sim = Simulator.paper(1, cord_damping=400.0)
+    for _ in range(1200):
+        st = sim.step(0.1)
+    p = sim.params
+    v_t = math.sqrt(2 * (p.cargo_mass + p.rod_mass) * p.gravity
+                    / (p.air_density * p.drag_coefficient * st.projected_area))
+    assert -st.canopy_velocity[1] == pytest.approx(v_t, rel=1e-2)
+    assert abs(st.canopy_velocity[0]) < 1e-2 * v_t
+
+
+def test_linear_momentum_conserved_without_gravity_and_drag():
+    # no air: no drag and no entrained air (whose released share carries momentum away)
+    sim = Simulator.paper(2, gravity=0.0, air_density=0.0, cargo_velocity=(3.0, -1.0),
+                          pitch_rate=0.2)
+    p0 = sim.momentum()
+    scale = sim.params.cargo_mass * 3.0
+    for _ in range(300):
+        sim.step(0.1)
+        assert np.max(np.abs(sim.momentum() - p0)) <= 1e-9 * scale
+    # the momentum is not trivially constant: the cargo's share moves a lot
+    assert abs(sim.params.cargo_mass * sim.state.cargo_velocity[0] - p0[0]) > 0.01 * scale
+
+
+def test_energy_conserved_with_undamped_cords_and_no_drag():
+    # No air (no drag, no entrained air), undamped cords, gravity on: the system falls freely
+    # with a violent internal oscillation (slack cords, a 72 kg canopy flung about). The
+    # quasi-static rod's mechanical energy (kinetic + cord elastic + bending + gravitational)
+    # is conserved up to the work of its mass redistribution, which the simulator integrates
+    # (docs/model.md). The balance error is second order in dt; 1e-3 of the internal energy
+    # over 100 s needs dt = 0.01 s in this regime (0.1 s suffices with air, next test).
+    sim = Simulator.paper(1, air_density=0.0)
+    e0 = sim.energy()
+    internal = e0["kinetic"] + e0["elastic"] + e0["bending"]
+    worst = 0.0
+    for _ in range(10000):  # 100 s
+        sim.step(0.01)
+        e = sim.energy()
+        worst = max(worst, abs(e["total"] - e["work_mass_change"] - e0["total"]))
+    assert worst <= 1e-3 * internal
+
+
+def test_energy_audit_closes_with_drag_and_damping():
+    sim = Simulator.paper(2, cord_damping=50.0)
+    e0 = sim.energy()
+    worst, scale = 0.0, 0.0
+    for _ in range(300):
+        sim.step(0.1)
+        e = sim.energy()
+        balance = e["total"] - e["work_aero"] - e["work_mass_change"] - e["work_cord_damping"]
+        worst = max(worst, abs(balance - e0["total"]))
+        scale = max(scale, abs(e["gravitational"] - e0["gravitational"]))
+    assert worst <= 1e-4 * scale
+    assert e["work_aero"] < 0 and e["work_cord_damping"] < 0  # both dissipate
+
+
+def test_symmetric_initial_condition_stays_symmetric():
+    sim = Simulator.paper(1, cargo_velocity=(0.0, 0.0))
+    for _ in range(200):
+        st = sim.step(0.1)
+        assert abs(st.pitch) < 1e-10 and abs(st.pitch_rate) < 1e-10
+        assert abs(st.cargo_position[0] - st.canopy_position[0]) < 1e-9
+        assert st.tension[0] == pytest.approx(st.tension[1], rel=1e-9)
+    np.testing.assert_allclose(st.shape[:, 0], -st.shape[::-1, 0], atol=1e-9)
+
+
+def test_staggered_scheme_converges_at_second_order():
+    def final(dt):
+        sim = Simulator.paper(1)
+        for _ in range(round(6.0 / dt)):
+            st = sim.step(dt)
+        return np.concatenate([st.cargo_position, st.canopy_position, [20.0 * st.pitch]])
+
+    ref = final(0.0025)
+    errors = [np.max(np.abs(final(dt) - ref)) for dt in (0.1, 0.05, 0.025)]
+    orders = np.log2(np.array(errors[:-1]) / np.array(errors[1:]))
+    assert np.all(orders > 1.8), (errors, orders)
+
+
+def test_slack_cord_carries_no_force():
+    sim = Simulator.paper(1)
+    st = sim.step(0.1, rest_lengths=(40.0, 300.0))
+    assert st.tension[1] == 0.0 and st.tension[0] > 0.0
+    # the unloaded half only sags under its own weight: small, and much less than half 1
+    half2 = sim.canopy_shape.half2
+    p = sim.params
+    sag = p.rod_density * p.gravity * p.half_length**4 / (8 * p.bending_stiffness)
+    assert abs(half2[-1, 1]) == pytest.approx(sag, rel=0.05)
+    for _ in range(20):
+        st = sim.step(0.1)
+        assert st.tension[1] == 0.0
+
+
+def test_rest_lengths_are_applied_and_reported():
+    sim = Simulator.paper(1)
+    st = sim.step(0.1, rest_lengths=(38.0, 41.0))
+    np.testing.assert_array_equal(st.rest_lengths, [38.0, 41.0])
+    st = sim.step(0.1)
+    np.testing.assert_array_equal(st.rest_lengths, [38.0, 41.0])
+    sim.reset()
+    np.testing.assert_array_equal(sim.state.rest_lengths, [40.0, 40.0])
+
+
+@pytest.mark.parametrize("dt", [0.0, -0.1, math.nan, math.inf, "x"])
+def test_bad_dt_raises(dt):
+    sim = Simulator.paper(1)
+    with pytest.raises(InvalidParameterError, match="dt"):
+        sim.step(dt)
+
+
+@pytest.mark.parametrize("rest", [(math.nan, 40.0), (40.0, 0.0), (-1.0, 40.0), (40.0,)])
+def test_bad_rest_lengths_raise(rest):
+    sim = Simulator.paper(1)
+    with pytest.raises(InvalidParameterError, match="rest_lengths"):
+        sim.step(0.1, rest_lengths=rest)
+
+
+def test_unconverged_ode_raises_and_keeps_last_good_state():
+    sim = Simulator.paper(1, options=SolverOptions(max_ode_substeps=1))
+    before = sim.state
+    with pytest.raises(ConvergenceError, match="substeps"):
+        sim.step(5.0)
+    assert sim.state is before
+    assert np.all(np.isfinite(sim.state.cargo_position))
+
+
+def test_mutating_returned_state_does_not_touch_the_simulation():
+    a, b = Simulator.paper(1), Simulator.paper(1)
+    st = a.step(0.1)
+    b.step(0.1)
+    for arr in (st.cargo_position, st.canopy_velocity, st.shape, st.tension, st.rest_lengths):
+        arr[...] = 1e9
+    for _ in range(5):
+        sa, sb = a.step(0.1), b.step(0.1)
+    np.testing.assert_array_equal(sa.cargo_position, sb.cargo_position)
+    np.testing.assert_array_equal(sa.shape, sb.shape)
+
+
+def test_reset_reproduces_trajectory_bit_for_bit():
+    sim = Simulator.paper(2)
+    a = [sim.step(0.1).cargo_position for _ in range(50)]
+    sim.reset()
+    b = [sim.step(0.1).cargo_position for _ in range(50)]
+    np.testing.assert_array_equal(np.array(a), np.array(b))
