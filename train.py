@@ -1,0 +1,10 @@
+"""Train the SB3 PPO baseline on ParachuteDescent-v0.
+
+Not yet implemented: the Gymnasium environment and the PPO baseline come in later work (see
+the README's status table). Until then this script says so and exits with status 2.
+"""
+
+import sys
+
+if __name__ == "__main__":
+    sys.exit("train.py: the PPO baseline is not implemented yet; see README.md (Status).")
