@@ -1,0 +1,81 @@
+"""Benchmark of the vortex method: time per flow step and the all-pairs kernel rate.
+
+Run:  python benchmarks/bench_flow.py [--json]
+
+Prints the wall time of one ``VortexFlow.advance`` for a flat plate normal to the stream
+with N = 500, 1000 and 6000 free vortices (the wake is grown first, then held at N by the
+``max_vortices`` budget), and the rate of the all-pairs Biot-Savart kernel in pair
+interactions per second at N = 6000 (numba threads: all cores). With ``--json`` the last line
+is a JSON object with the key ``interactions_per_second``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import time
+
+import numba
+import numpy as np
+
+from parachute_env.flow import FlowConfig, VortexFlow, kernels
+
+PLATE = np.array([[0.0, 0.5], [0.0, -0.5]])
+
+
+def kernel_rate(n=6000, repeats=7):
+    rng = np.random.default_rng(0)
+    x, y, g = rng.standard_normal(n), rng.standard_normal(n), rng.standard_normal(n)
+    kernels.blob_self_velocity(x, y, g, 1e-4)
+    best = min(_timed(lambda: kernels.blob_self_velocity(x, y, g, 1e-4)) for _ in range(repeats))
+    return n * n / best, best
+
+
+def _timed(fn):
+    t = time.perf_counter()
+    fn()
+    return time.perf_counter() - t
+
+
+def step_time(n, steps=30):
+    """Time per step with a wake of n vortices (random, behind the plate, zero net
+    circulation), held below the far-field and merging distances."""
+    cfg = FlowConfig(max_vortices=n + 2 * steps + 10, merge_distance=40.0, far_distance=50.0)
+    flow = VortexFlow(PLATE, cfg)
+    rng = np.random.default_rng(1)
+    x = rng.uniform(0.5, 20.0, n)
+    y = rng.uniform(-1.5, 1.5, n)
+    g = np.where(y > 0, -1.0, 1.0) * rng.uniform(0.0, 0.02, n)
+    g -= g.mean()
+    flow.add_vortices(x, y, g)
+    dt = 0.04
+    for _ in range(3):
+        flow.advance(dt, (1.0, 0.0))
+    t = time.perf_counter()
+    for _ in range(steps):
+        flow.advance(dt, (1.0, 0.0))
+    return (time.perf_counter() - t) / steps, flow.n_vortices
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--json", action="store_true", help="end with a JSON line")
+    args = parser.parse_args()
+    print(f"machine: {platform.machine()}, {os.cpu_count()} cores, numba threads "
+          f"{numba.get_num_threads()}, Python {platform.python_version()}")
+    rate, t6000 = kernel_rate()
+    print(f"all-pairs kernel, N = 6000: {t6000 * 1e3:.2f} ms, {rate:.3g} interactions/s")
+    steps = {}
+    for n in (500, 1000, 6000):
+        t, count = step_time(n)
+        steps[n] = t
+        print(f"flow step, N = {count:5d}: {t * 1e3:7.2f} ms")
+    if args.json:
+        print(json.dumps({"interactions_per_second": rate,
+                          "step_ms": {str(k): v * 1e3 for k, v in steps.items()}}))
+
+
+if __name__ == "__main__":
+    main()

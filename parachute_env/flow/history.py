@@ -1,0 +1,78 @@
+"""Loads on a fixed body in a uniform stream, over time."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ..errors import InvalidParameterError
+from .body import check_polyline
+from .solver import FlowConfig, VortexFlow
+
+__all__ = ["fixed_body_history"]
+
+
+def fixed_body_history(body_xy, speed, duration, dt=None, rng=None, kick=0.2,
+                       kick_duration=3.0, **config):
+    """Run the vortex method around a fixed body in a stream of ``speed`` along +x.
+
+    Parameters
+    ----------
+    body_xy : array (n, 2)
+        The body, any length unit.
+    speed : float
+        Free-stream speed U (> 0), in body lengths per time unit of your choice.
+    duration : float
+        Duration in convective times c/U, c the body's projected width normal to the stream.
+    dt : float, optional
+        Time step in convective times; default 0.04.
+    rng : numpy.random.Generator, optional
+        For the random walk (default from ``config['seed']``).
+    kick, kick_duration : float
+        A transverse free-stream component kick * speed during the first kick_duration
+        convective times breaks the symmetry of the start, as the disturbances of a real flow
+        do; an inviscid symmetric start otherwise keeps a symmetric wake for tens of c/U.
+        kick = 0 turns it off.
+    **config
+        ``FlowConfig`` fields.
+
+    Returns
+    -------
+    dict of arrays: ``t`` (in c/U), ``cd``, ``cl``, ``cm`` (moment about the body's centre),
+    ``n_vortices``, ``cd_pressure`` and ``cl_pressure`` from the integrated pressure, and
+    ``bound_circulation`` (over U c), whose oscillation shows the alternate shedding.
+    """
+    xy = check_polyline(body_xy)
+    speed = float(speed)
+    if not (math.isfinite(speed) and speed > 0):
+        raise InvalidParameterError("speed", speed, "must be finite and > 0")
+    duration = float(duration)
+    if not (math.isfinite(duration) and duration > 0):
+        raise InvalidParameterError("duration", duration, "must be finite and > 0")
+    dt = 0.04 if dt is None else float(dt)
+    if not (math.isfinite(dt) and dt > 0):
+        raise InvalidParameterError("dt", dt, "must be finite and > 0")
+    c = float(np.ptp(xy[:, 1]))
+    if c <= 0.0:
+        c = float(np.ptp(xy[:, 0]))
+    flow = VortexFlow(xy, FlowConfig(**config), rng=rng)
+    centre = 0.5 * (xy[0] + xy[-1])
+    n = max(1, round(duration / dt))
+    step = dt * c / speed
+    out = {k: np.empty(n) for k in ("t", "cd", "cl", "cm", "n_vortices", "cd_pressure",
+                                    "cl_pressure", "bound_circulation")}
+    for i in range(n):
+        t = (i + 1) * dt
+        side = kick * speed if t <= kick_duration else 0.0
+        loads = flow.advance(step, (speed, side), moment_point=centre)
+        q = 0.5 * flow.config.density * speed**2 * loads.width
+        out["t"][i] = t
+        out["cd"][i] = loads.cd
+        out["cl"][i] = loads.cl
+        out["cm"][i] = loads.cm
+        out["n_vortices"][i] = loads.n_vortices
+        out["cd_pressure"][i] = loads.pressure_force[0] / q
+        out["cl_pressure"][i] = loads.pressure_force[1] / q
+        out["bound_circulation"][i] = loads.circulation["bound"] / (speed * c)
+    return out

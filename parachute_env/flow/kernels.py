@@ -1,0 +1,298 @@
+"""numba kernels of the 2D vortex method: small array-in, array-out functions.
+
+Conventions: a point vortex of circulation G at z induces at x the velocity
+G/(2 pi) e_z x (x - z) / (|x - z|^2 + delta^2) (Krasny's regularization with core delta).
+Bound vorticity lives on straight panels between the body's nodes with a strength
+gamma(s) linear on each panel; its velocity is evaluated in closed form (principal value on
+the panel itself).
+
+The all-pairs sums run in parallel (prange) with fastmath; each has a plain NumPy
+reference in tests/unit/test_flow_kernels.py. The direct sum is exact and fast below about
+20k vortices; a fast multipole method could replace ``blob_velocity_on_points`` behind the
+same signature.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit, prange
+
+TWO_PI = 2.0 * np.pi
+
+
+@njit(parallel=True, fastmath=True, cache=True)
+def blob_velocity_on_points(px, py, vx, vy, gam, delta2):
+    """Velocity (u, v) at the points (px, py) induced by blobs at (vx, vy) of circulations
+    gam, core delta^2 = delta2. A point coinciding with a blob gets no self-induction.
+
+    Blobs are taken two at a time to share one division, 1/(ra rb), which the hardware does
+    at a fraction of the rate of the other operations."""
+    n = px.shape[0]
+    m = vx.shape[0]
+    half = m // 2
+    u = np.empty(n)
+    v = np.empty(n)
+    for i in prange(n):
+        xi = px[i]
+        yi = py[i]
+        su = 0.0
+        sv = 0.0
+        for j in range(half):
+            a = 2 * j
+            b = a + 1
+            dxa = xi - vx[a]
+            dya = yi - vy[a]
+            dxb = xi - vx[b]
+            dyb = yi - vy[b]
+            ra = dxa * dxa + dya * dya + delta2
+            rb = dxb * dxb + dyb * dyb + delta2
+            inv = 1.0 / (ra * rb)
+            fa = gam[a] * rb * inv
+            fb = gam[b] * ra * inv
+            su -= fa * dya + fb * dyb
+            sv += fa * dxa + fb * dxb
+        if m % 2 == 1:
+            dx = xi - vx[m - 1]
+            dy = yi - vy[m - 1]
+            f = gam[m - 1] / (dx * dx + dy * dy + delta2)
+            su -= f * dy
+            sv += f * dx
+        u[i] = su / TWO_PI
+        v[i] = sv / TWO_PI
+    return u, v
+
+
+def blob_self_velocity(vx, vy, gam, delta2):
+    """Velocity of every blob induced by all the others (all pairs, O(N^2))."""
+    return blob_velocity_on_points(vx, vy, vx, vy, gam, delta2)
+
+
+@njit(cache=True)
+def _panel_local(x, y, ax, ay, tx, ty, length):
+    """Closed-form integrals of a straight panel from (ax, ay) along (tx, ty) seen from (x, y):
+    returns (xi, eta, dtheta, log(r1/r2)); dtheta is 0 on the panel itself (principal value)."""
+    rx = x - ax
+    ry = y - ay
+    xi = rx * tx + ry * ty
+    eta = -rx * ty + ry * tx
+    r1 = xi * xi + eta * eta
+    r2 = (xi - length) * (xi - length) + eta * eta
+    if eta == 0.0 and 0.0 <= xi <= length:
+        dth = 0.0
+    else:
+        dth = np.arctan2(eta, xi - length) - np.arctan2(eta, xi)
+    lg = 0.5 * np.log(r1 / r2) if (r1 > 0.0 and r2 > 0.0) else 0.0
+    return xi, eta, dth, lg
+
+
+@njit(cache=True)
+def panel_velocity_unit(x, y, ax, ay, tx, ty, length):
+    """Velocity at (x, y) of a linear vortex panel for unit strength at its start node
+    (ga = 1, gb = 0) and at its end node (ga = 0, gb = 1): returns (ua, va, ub, vb)."""
+    xi, eta, dth, lg = _panel_local(x, y, ax, ay, tx, ty, length)
+    # constant strength 1: (u_xi, u_eta) = (-dth, lg) / (2 pi)
+    # linear strength s/length: (u_xi, u_eta) = (-(xi dth - eta lg), xi lg - (length - eta dth))
+    #                                          / (2 pi length)
+    c_xi = -dth / TWO_PI
+    c_eta = lg / TWO_PI
+    l_xi = -(xi * dth - eta * lg) / (TWO_PI * length)
+    l_eta = (xi * lg - (length - eta * dth)) / (TWO_PI * length)
+    # start node: constant - linear; end node: linear
+    a_xi = c_xi - l_xi
+    a_eta = c_eta - l_eta
+    ua = a_xi * tx - a_eta * ty
+    va = a_xi * ty + a_eta * tx
+    ub = l_xi * tx - l_eta * ty
+    vb = l_xi * ty + l_eta * tx
+    return ua, va, ub, vb
+
+
+@njit(parallel=True, fastmath=True, cache=True)
+def sheet_velocity_on_points(px, py, nodes, gamma):
+    """Velocity at the points induced by the bound sheet: nodes (M+1, 2), nodal strengths
+    gamma (M+1,), linear on each panel."""
+    n = px.shape[0]
+    m = nodes.shape[0] - 1
+    u = np.zeros(n)
+    v = np.zeros(n)
+    for i in prange(n):
+        su = 0.0
+        sv = 0.0
+        for j in range(m):
+            ax = nodes[j, 0]
+            ay = nodes[j, 1]
+            dx = nodes[j + 1, 0] - ax
+            dy = nodes[j + 1, 1] - ay
+            length = np.sqrt(dx * dx + dy * dy)
+            ua, va, ub, vb = panel_velocity_unit(px[i], py[i], ax, ay, dx / length, dy / length,
+                                                 length)
+            su += gamma[j] * ua + gamma[j + 1] * ub
+            sv += gamma[j] * va + gamma[j + 1] * vb
+        u[i] = su
+        v[i] = sv
+    return u, v
+
+
+@njit(cache=True)
+def sheet_influence(nodes, cx, cy, nx, ny):
+    """Normal velocity at collocation points (cx, cy) with normals (nx, ny) for unit nodal
+    strength at each node: matrix (M, M+1)."""
+    m = nodes.shape[0] - 1
+    a = np.zeros((cx.shape[0], m + 1))
+    for i in range(cx.shape[0]):
+        for j in range(m):
+            ax = nodes[j, 0]
+            ay = nodes[j, 1]
+            dx = nodes[j + 1, 0] - ax
+            dy = nodes[j + 1, 1] - ay
+            length = np.sqrt(dx * dx + dy * dy)
+            ua, va, ub, vb = panel_velocity_unit(cx[i], cy[i], ax, ay, dx / length, dy / length,
+                                                 length)
+            a[i, j] += ua * nx[i] + va * ny[i]
+            a[i, j + 1] += ub * nx[i] + vb * ny[i]
+    return a
+
+
+@njit(cache=True)
+def _segments_cross(ax, ay, bx, by, cx, cy, dx, dy):
+    """True if segment a-b intersects segment c-d (proper or touching)."""
+    d1x = bx - ax
+    d1y = by - ay
+    d2x = dx - cx
+    d2y = dy - cy
+    den = d1x * d2y - d1y * d2x
+    if den == 0.0:
+        return False
+    ex = cx - ax
+    ey = cy - ay
+    t = (ex * d2y - ey * d2x) / den
+    s = (ex * d1y - ey * d1x) / den
+    return 0.0 <= t <= 1.0 and 0.0 <= s <= 1.0
+
+
+@njit(parallel=True, cache=True)
+def crossings(x0, y0, x1, y1, old_nodes, new_nodes):
+    """Flags of the vortex paths (x0, y0) -> (x1, y1) that cut the body polyline, in its old or
+    its new position (a zero-thickness plate has no inside)."""
+    n = x0.shape[0]
+    m = new_nodes.shape[0] - 1
+    flag = np.zeros(n, dtype=np.bool_)
+    lo_x = min(old_nodes[:, 0].min(), new_nodes[:, 0].min())
+    hi_x = max(old_nodes[:, 0].max(), new_nodes[:, 0].max())
+    lo_y = min(old_nodes[:, 1].min(), new_nodes[:, 1].min())
+    hi_y = max(old_nodes[:, 1].max(), new_nodes[:, 1].max())
+    for i in prange(n):
+        if (max(x0[i], x1[i]) < lo_x or min(x0[i], x1[i]) > hi_x
+                or max(y0[i], y1[i]) < lo_y or min(y0[i], y1[i]) > hi_y):
+            continue
+        hit = False
+        for j in range(m):
+            if _segments_cross(x0[i], y0[i], x1[i], y1[i], new_nodes[j, 0], new_nodes[j, 1],
+                               new_nodes[j + 1, 0], new_nodes[j + 1, 1]):
+                hit = True
+                break
+            if _segments_cross(x0[i], y0[i], x1[i], y1[i], old_nodes[j, 0], old_nodes[j, 1],
+                               old_nodes[j + 1, 0], old_nodes[j + 1, 1]):
+                hit = True
+                break
+        flag[i] = hit
+    return flag
+
+
+@njit(cache=True)
+def merge_in_cells(x, y, g, extra, far, cell):
+    """Amalgamate same-sign vortices that share a square cell of side ``cell``, among those
+    flagged ``far``. Each group becomes one vortex at its circulation-weighted centroid, which
+    conserves circulation and linear impulse; the columns of ``extra`` (n, k) are averaged with
+    the same weights. The others keep their order. Returns the new (x, y, g, extra)."""
+    n = x.shape[0]
+    keys = np.empty(n, dtype=np.int64)
+    big = np.int64(1 << 20)
+    for i in range(n):
+        if far[i]:
+            ix = np.int64(np.floor(x[i] / cell)) + big
+            iy = np.int64(np.floor(y[i] / cell)) + big
+            sign = np.int64(1) if g[i] > 0.0 else np.int64(0)
+            keys[i] = ((ix * (2 * big) + iy) * 2 + sign) + 1
+        else:
+            keys[i] = np.int64(i) - np.int64(n)  # negative and unique: never merged
+    order = np.argsort(keys, kind="mergesort")
+    ox = np.empty(n)
+    oy = np.empty(n)
+    og = np.empty(n)
+    oe = np.empty(extra.shape)
+    k = -1
+    prev = np.int64(0)
+    for idx in range(n):
+        i = order[idx]
+        key = keys[i]
+        if key > 0 and k >= 0 and key == prev:
+            gt = og[k] + g[i]
+            wa = og[k] / gt
+            wb = g[i] / gt
+            ox[k] = wa * ox[k] + wb * x[i]
+            oy[k] = wa * oy[k] + wb * y[i]
+            for c in range(extra.shape[1]):
+                oe[k, c] = wa * oe[k, c] + wb * extra[i, c]
+            og[k] = gt
+        else:
+            k += 1
+            ox[k] = x[i]
+            oy[k] = y[i]
+            og[k] = g[i]
+            for c in range(extra.shape[1]):
+                oe[k, c] = extra[i, c]
+        prev = key
+    return ox[:k + 1].copy(), oy[:k + 1].copy(), og[:k + 1].copy(), oe[:k + 1].copy()
+
+
+@njit(cache=True)
+def polyline_self_intersects(xy):
+    """True if two non-adjacent segments of the polyline xy (n, 2) intersect."""
+    m = xy.shape[0] - 1
+    for i in range(m):
+        for j in range(i + 2, m):
+            if _segments_cross(xy[i, 0], xy[i, 1], xy[i + 1, 0], xy[i + 1, 1],
+                               xy[j, 0], xy[j, 1], xy[j + 1, 0], xy[j + 1, 1]):
+                return True
+    return False
+
+
+@njit(parallel=True, fastmath=True, cache=True)
+def sheet_blob_velocity_on_points(px, py, nodes, gamma, delta2):
+    """Velocity at the points induced by the bound sheet seen as regularized blobs: each
+    linear panel is integrated with 3-point Gauss quadrature of the blob kernel (core delta).
+    The free vortices see the sheet with the regularization with which the sheet sees them."""
+    gs = np.array([-0.7745966692414834, 0.0, 0.7745966692414834])
+    gw = np.array([5.0 / 9.0, 8.0 / 9.0, 5.0 / 9.0])
+    m = nodes.shape[0] - 1
+    nq = 3 * m
+    qx = np.empty(nq)
+    qy = np.empty(nq)
+    qg = np.empty(nq)
+    for j in range(m):
+        ax = nodes[j, 0]
+        ay = nodes[j, 1]
+        dx = nodes[j + 1, 0] - ax
+        dy = nodes[j + 1, 1] - ay
+        length = np.sqrt(dx * dx + dy * dy)
+        for k in range(3):
+            f = 0.5 * (gs[k] + 1.0)
+            qx[3 * j + k] = ax + f * dx
+            qy[3 * j + k] = ay + f * dy
+            qg[3 * j + k] = 0.5 * gw[k] * length * (gamma[j] + f * (gamma[j + 1] - gamma[j]))
+    n = px.shape[0]
+    u = np.empty(n)
+    v = np.empty(n)
+    for i in prange(n):
+        su = 0.0
+        sv = 0.0
+        for j in range(nq):
+            ddx = px[i] - qx[j]
+            ddy = py[i] - qy[j]
+            w = qg[j] / (ddx * ddx + ddy * ddy + delta2)
+            su -= w * ddy
+            sv += w * ddx
+        u[i] = su / TWO_PI
+        v[i] = sv / TWO_PI
+    return u, v

@@ -1,0 +1,196 @@
+"""The vortex method on its own: conservation, analytic solutions, consistency of the loads,
+frame invariance, edge shedding, bad input."""
+
+import math
+
+import numpy as np
+import pytest
+
+from parachute_env import InvalidParameterError
+from parachute_env.flow import FlowConfig, VortexFlow, fixed_body_history
+
+PLATE = np.array([[0.0, 0.5], [0.0, -0.5]])  # unit plate normal to a stream along +x
+
+
+def run(flow, steps, dt=0.04, stream=(1.0, 0.0), kick=0.2, kick_steps=75):
+    loads = []
+    for i in range(steps):
+        u = (stream[0], stream[1] + (kick if i < kick_steps else 0.0))
+        loads.append(flow.advance(dt, u))
+    return loads
+
+
+def test_kelvin_theorem_holds_through_shedding_crossings_merging_and_removal():
+    # small far and merge distances so that every mechanism acts within the run
+    flow = VortexFlow(PLATE, FlowConfig(far_distance=4.0, merge_distance=1.5,
+                                        max_vortices=300, viscosity=1e-3))
+    worst = 0.0
+    for loads in run(flow, 600):
+        worst = max(worst, abs(loads.circulation["total"]))
+    assert flow.reservoir != 0.0 and flow.n_vortices <= 300
+    assert worst <= 1e-12
+
+
+def test_vortex_pair_translates_at_gamma_over_two_pi_d():
+    # a tiny body far away; two free vortices +G, -G at distance d
+    body = np.array([[1e3, 0.0], [1e3, 1e-3]])
+    flow = VortexFlow(body, FlowConfig(merge_distance=1e9, far_distance=2e9))
+    d, g = 1.0, 2.0
+    flow.add_vortices([0.0, 0.0], [0.5 * d, -0.5 * d], [g, -g])
+    t = 0.0
+    for _ in range(200):
+        flow.advance(0.01, (0.0, 0.0))
+        t += 0.01
+    v = flow.vortices
+    speed = g / (2 * math.pi * d)  # toward +x for +G on top
+    np.testing.assert_allclose(v[:2, 0], speed * t, rtol=1e-9)
+    np.testing.assert_allclose(v[:2, 1], [0.5 * d, -0.5 * d], atol=1e-12)
+
+
+def test_impulsively_started_plate_sheds_circulation_like_t_to_one_third():
+    flow = VortexFlow(PLATE, FlowConfig(n_panels=80, core_size=0.01))
+    t, shed = [], []
+    for i in range(100):
+        flow.advance(0.002, (1.0, 0.0))
+        t.append((i + 1) * 0.002)
+        shed.append(-flow.shed_from_edge0)
+    t, shed = np.array(t), np.array(shed)
+    early = (t > 0.02) & (t < 0.2)
+    slope = np.polyfit(np.log(t[early]), np.log(shed[early]), 1)[0]
+    assert slope == pytest.approx(1.0 / 3.0, abs=0.03)
+
+
+def test_nascent_placement_rule_and_its_effect():
+    # the rule: a fraction of the way from the edge to the vortex shed there last step
+    flow = VortexFlow(PLATE)
+    flow.advance(0.02, (1.0, 0.0))
+    edge = flow.nodes[0]
+    previous = flow.vortices[-2, :2].copy()
+    flow.advance(0.02, (1.0, 0.0))
+    moved = flow.vortices[-4, :2]  # the previous nascent vortex after its step
+    np.testing.assert_allclose(flow.vortices[-2, :2], edge + (moved - edge) / 3.0, atol=1e-12)
+    assert np.linalg.norm(moved - previous) > 0
+    # its effect: the circulation shed by t = 0.5 c/U moves by a few per cent for fractions
+    # from 0.2 to 0.5, and by much more if the vortex is put where the last one went
+    shed = {}
+    for frac in (0.2, 1.0 / 3.0, 0.5, 1.0):
+        f = VortexFlow(PLATE, FlowConfig(nascent_fraction=frac))
+        for _ in range(25):
+            f.advance(0.02, (1.0, 0.0))
+        shed[frac] = -f.shed_from_edge0
+    base = shed[1.0 / 3.0]
+    assert abs(shed[0.2] / base - 1) < 0.03 and abs(shed[0.5] / base - 1) < 0.03
+    assert shed[1.0] / base > 1.2
+
+
+def test_zero_stream_and_body_at_rest_give_zero_loads():
+    flow = VortexFlow(PLATE)
+    for _ in range(5):
+        loads = flow.advance(0.1, (0.0, 0.0))
+        assert np.all(loads.force == 0.0) and loads.moment == 0.0
+        assert loads.cd == 0.0 and loads.cl == 0.0 and loads.cm == 0.0
+        assert np.all(np.isfinite(loads.pressure_jump)) and np.all(loads.pressure_jump == 0.0)
+
+
+def test_body_moving_through_still_air_matches_the_stream_past_a_fixed_body():
+    stream = np.array([1.0, 0.1])
+    fixed, moving = VortexFlow(PLATE), VortexFlow(PLATE)
+    for i in range(100):
+        a = fixed.advance(0.04, stream)
+        shift = -(i + 1) * 0.04 * stream
+        b = moving.advance(0.04, (0.0, 0.0), body_xy=PLATE + shift,
+                           body_velocity=np.tile(-stream, (2, 1)), moment_point=shift)
+    np.testing.assert_allclose(b.force, a.force, rtol=1e-9, atol=1e-9)
+    np.testing.assert_allclose(b.pressure_moment, a.pressure_moment, rtol=1e-9)
+    # the impulse moment agrees to the step's time discretization
+    assert b.moment == pytest.approx(a.moment, rel=0.05)
+    np.testing.assert_allclose(moving.vortices[:, :2] - shift, fixed.vortices[:, :2],
+                               atol=1e-9)
+
+
+def test_flat_plate_force_is_normal_to_the_plate():
+    # no friction: a flat plate feels only a normal force, whatever the flow
+    flow = VortexFlow(np.array([[0.0, 0.0], [np.cos(0.5), np.sin(0.5)]]))
+    loads = run(flow, 200, stream=(1.0, 0.0), kick=0.0)
+    normal = np.array([-np.sin(0.5), np.cos(0.5)])
+    tangent = np.array([np.cos(0.5), np.sin(0.5)])
+    f = np.mean([ld.force for ld in loads[50:]], axis=0)
+    assert abs(f @ tangent) < 1e-3 * abs(f @ normal)
+
+
+def test_impulse_and_pressure_loads_agree_on_time_average():
+    h = fixed_body_history(PLATE, 1.0, 40.0)
+    window = h["t"] > 20.0
+    cd, cdp = h["cd"][window].mean(), h["cd_pressure"][window].mean()
+    assert cdp == pytest.approx(cd, rel=0.05)
+
+
+def test_vortex_count_stays_within_budget():
+    flow = VortexFlow(PLATE, FlowConfig(max_vortices=200, merge_distance=1.0))
+    for loads in run(flow, 500):
+        assert loads.n_vortices <= 200
+
+
+def test_same_seed_same_trajectory_bit_for_bit():
+    def final(seed):
+        f = VortexFlow(PLATE, FlowConfig(viscosity=1e-3, seed=seed))
+        run(f, 100)
+        return f.vortices
+
+    np.testing.assert_array_equal(final(3), final(3))
+    assert not np.array_equal(final(3), final(4))
+    # a Generator passed in drives the random walk
+    a = VortexFlow(PLATE, FlowConfig(viscosity=1e-3), rng=np.random.default_rng(9))
+    b = VortexFlow(PLATE, FlowConfig(viscosity=1e-3), rng=np.random.default_rng(9))
+    run(a, 50)
+    run(b, 50)
+    np.testing.assert_array_equal(a.vortices, b.vortices)
+
+
+@pytest.mark.parametrize("kwargs, field", [
+    ({"core_size": -0.1}, "core_size"), ({"n_panels": 1}, "n_panels"),
+    ({"max_vortices": 5}, "max_vortices"), ({"viscosity": math.nan}, "viscosity"),
+    ({"diffusion": "magic"}, "diffusion"), ({"nascent_fraction": 0.0}, "nascent_fraction"),
+])
+def test_bad_config_raises(kwargs, field):
+    with pytest.raises(InvalidParameterError, match=field):
+        FlowConfig(**kwargs)
+
+
+def test_bad_inputs_raise():
+    with pytest.raises(InvalidParameterError, match="body_xy"):
+        VortexFlow(np.array([[0.0, 0.0]]))
+    with pytest.raises(InvalidParameterError, match="self-intersecting"):
+        VortexFlow(np.array([[0, 0], [1, 1], [1, 0], [0, 1.0]]))
+    with pytest.raises(InvalidParameterError, match="body_xy"):
+        VortexFlow(np.array([[0.0, 0.0], [np.nan, 1.0]]))
+    flow = VortexFlow(PLATE)
+    for dt in (0.0, -1.0, math.inf):
+        with pytest.raises(InvalidParameterError, match="dt"):
+            flow.advance(dt, (1.0, 0.0))
+    with pytest.raises(InvalidParameterError, match="free_stream"):
+        flow.advance(0.1, (math.nan, 0.0))
+    with pytest.raises(InvalidParameterError, match="body_velocity"):
+        flow.advance(0.1, (1.0, 0.0), body_xy=PLATE, body_velocity=[[0.0, math.inf], [0, 0]])
+    with pytest.raises(InvalidParameterError, match="speed"):
+        fixed_body_history(PLATE, 0.0, 10.0)
+
+
+@pytest.mark.slow
+@pytest.mark.xfail(strict=True, reason="known disagreement: the inviscid edge-shedding model "
+                   "converges to mean C_D ~ 4.1, not 1.9-2.4; see docs/validation.md")
+def test_normal_plate_mean_drag_in_published_range():
+    h = fixed_body_history(PLATE, 1.0, 60.0)
+    window = (h["t"] >= 20.0) & (h["t"] <= 60.0)
+    assert 1.9 <= h["cd"][window].mean() <= 2.4
+
+
+@pytest.mark.slow
+def test_normal_plate_mean_drag_converges_in_panels_and_time_step():
+    def mean_cd(**kw):
+        h = fixed_body_history(PLATE, 1.0, 60.0, **kw)
+        return h["cd"][(h["t"] >= 20.0) & (h["t"] <= 60.0)].mean()
+
+    base = mean_cd()
+    assert abs(mean_cd(n_panels=80) / base - 1) < 0.05
+    assert abs(mean_cd(dt=0.02) / base - 1) < 0.05

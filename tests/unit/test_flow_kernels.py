@@ -1,0 +1,134 @@
+"""Vortex-method kernels against plain NumPy references."""
+
+import numpy as np
+import pytest
+
+from parachute_env.flow import kernels
+
+
+@pytest.fixture
+def rng():
+    return np.random.default_rng(7)
+
+
+def blob_reference(px, py, vx, vy, g, d2):
+    dx = px[:, None] - vx[None, :]
+    dy = py[:, None] - vy[None, :]
+    f = g[None, :] / (dx**2 + dy**2 + d2)
+    return -(f * dy).sum(1) / (2 * np.pi), (f * dx).sum(1) / (2 * np.pi)
+
+
+@pytest.mark.parametrize("m", [1, 2, 7, 100])
+def test_blob_velocity_matches_numpy(rng, m):
+    px, py = rng.standard_normal((2, 13))
+    vx, vy, g = rng.standard_normal((3, m))
+    u, v = kernels.blob_velocity_on_points(px, py, vx, vy, g, 0.01)
+    ru, rv = blob_reference(px, py, vx, vy, g, 0.01)
+    np.testing.assert_allclose(u, ru, rtol=1e-12, atol=1e-14)
+    np.testing.assert_allclose(v, rv, rtol=1e-12, atol=1e-14)
+
+
+def sheet_quadrature(px, py, nodes, gamma, d2=0.0, n=20000):
+    u = np.zeros(px.size)
+    v = np.zeros(px.size)
+    for j in range(nodes.shape[0] - 1):
+        a, b = nodes[j], nodes[j + 1]
+        s = (np.arange(n) + 0.5) / n
+        q = a + np.outer(s, b - a)
+        w = (gamma[j] + (gamma[j + 1] - gamma[j]) * s) * np.linalg.norm(b - a) / n
+        du, dv = blob_reference(px, py, q[:, 0], q[:, 1], w, d2)
+        u += du
+        v += dv
+    return u, v
+
+
+def test_linear_panel_velocity_matches_quadrature(rng):
+    nodes = np.array([[0.0, 0.0], [1.0, 0.2], [1.8, 0.1], [2.5, -0.4]])
+    gamma = np.array([0.3, 1.0, -0.5, 0.2])
+    px = np.array([0.5, 1.2, 3.0, 0.9, 2.2])
+    py = np.array([0.7, -0.4, 2.0, 0.19, -0.5])
+    u, v = kernels.sheet_velocity_on_points(px, py, nodes, gamma)
+    ru, rv = sheet_quadrature(px, py, nodes, gamma)
+    np.testing.assert_allclose(u, ru, rtol=1e-6, atol=1e-8)
+    np.testing.assert_allclose(v, rv, rtol=1e-6, atol=1e-8)
+
+
+def test_regularized_sheet_is_gauss_quadrature_of_blobs(rng):
+    nodes = np.column_stack([np.linspace(0, 1, 9), 0.1 * np.sin(np.linspace(0, 3, 9))])
+    gamma = rng.standard_normal(9)
+    px, py = rng.uniform(-0.5, 1.5, (2, 20))
+    d2 = 0.05**2
+    u, v = kernels.sheet_blob_velocity_on_points(px, py, nodes, gamma, d2)
+    # NumPy: 3-point Gauss-Legendre points and weights on each linear panel
+    xg, wg = np.polynomial.legendre.leggauss(3)
+    f = 0.5 * (xg + 1.0)
+    a, b = nodes[:-1], nodes[1:]
+    length = np.linalg.norm(b - a, axis=1)
+    q = a[:, None, :] + f[None, :, None] * (b - a)[:, None, :]
+    w = 0.5 * wg[None, :] * length[:, None] * (gamma[:-1, None]
+                                                + f[None, :] * (gamma[1:] - gamma[:-1])[:, None])
+    ru, rv = blob_reference(px, py, q[..., 0].ravel(), q[..., 1].ravel(), w.ravel(), d2)
+    np.testing.assert_allclose(u, ru, rtol=1e-12, atol=1e-14)
+    np.testing.assert_allclose(v, rv, rtol=1e-12, atol=1e-14)
+    # far from the sheet it equals the exact sheet velocity
+    fu, fv = kernels.sheet_blob_velocity_on_points(np.array([5.0]), np.array([3.0]), nodes,
+                                                   gamma, d2)
+    eu, ev = kernels.sheet_velocity_on_points(np.array([5.0]), np.array([3.0]), nodes, gamma)
+    np.testing.assert_allclose([fu[0], fv[0]], [eu[0], ev[0]], rtol=1e-3)
+
+
+def test_influence_matrix_is_normal_velocity_of_unit_strengths():
+    nodes = np.column_stack([np.linspace(0, 1, 6), 0.2 * np.linspace(0, 1, 6) ** 2])
+    mid = 0.5 * (nodes[1:] + nodes[:-1])
+    t = np.diff(nodes, axis=0)
+    t /= np.linalg.norm(t, axis=1)[:, None]
+    n = np.column_stack([-t[:, 1], t[:, 0]])
+    a = kernels.sheet_influence(nodes, mid[:, 0].copy(), mid[:, 1].copy(), n[:, 0].copy(),
+                                n[:, 1].copy())
+    for k in range(6):
+        e = np.zeros(6)
+        e[k] = 1.0
+        u, v = kernels.sheet_velocity_on_points(mid[:, 0].copy(), mid[:, 1].copy(), nodes, e)
+        np.testing.assert_allclose(a[:, k], u * n[:, 0] + v * n[:, 1], atol=1e-14)
+
+
+def test_crossings_match_a_numpy_segment_test(rng):
+    old = np.column_stack([np.zeros(5), np.linspace(-0.5, 0.5, 5)])
+    new = [*old, 0.1, 0.05]
+    x0, y0 = rng.uniform(-1, 1, (2, 400))
+    x1, y1 = x0 + rng.normal(0, 0.3, 400), y0 + rng.normal(0, 0.3, 400)
+    flags = kernels.crossings(x0, y0, x1, y1, old, new)
+
+    def cut(p0, p1, a, b):
+        d1, d2 = p1 - p0, b - a
+        den = d1[0] * d2[1] - d1[1] * d2[0]
+        if den == 0:
+            return False
+        e = a - p0
+        t = (e[0] * d2[1] - e[1] * d2[0]) / den
+        s = (e[0] * d1[1] - e[1] * d1[0]) / den
+        return 0 <= t <= 1 and 0 <= s <= 1
+
+    ref = [any(cut(np.array([x0[i], y0[i]]), np.array([x1[i], y1[i]]), poly[j], poly[j + 1])
+               for poly in (old, new) for j in range(4)) for i in range(400)]
+    np.testing.assert_array_equal(flags, ref)
+    assert 20 < flags.sum() < 380
+
+
+def test_merging_conserves_circulation_and_impulse(rng):
+    x, y = rng.uniform(0, 1, (2, 500))
+    g = rng.standard_normal(500)
+    far = x > 0.5
+    extra = rng.standard_normal((500, 2))
+    mx, my, mg, _me = kernels.merge_in_cells(x, y, g, extra, far, 0.1)
+    assert mx.size < 500
+    assert mg.sum() == pytest.approx(g.sum(), abs=1e-12)
+    assert mg @ mx == pytest.approx(g @ x, abs=1e-11)
+    assert mg @ my == pytest.approx(g @ y, abs=1e-11)
+    # the near vortices are untouched and keep their order
+    np.testing.assert_array_equal(mx[: (~far).sum()], x[~far])
+
+
+def test_self_intersection():
+    assert kernels.polyline_self_intersects(np.array([[0, 0], [1, 1], [1, 0], [0, 1.0]]))
+    assert not kernels.polyline_self_intersects(np.array([[0, 0], [1, 0], [1, 1], [0, 1.0]]))
