@@ -94,7 +94,7 @@ def test_influence_matrix_is_normal_velocity_of_unit_strengths():
 
 def test_crossings_match_a_numpy_segment_test(rng):
     old = np.column_stack([np.zeros(5), np.linspace(-0.5, 0.5, 5)])
-    new = [*old, 0.1, 0.05]
+    new = old + np.array([0.1, 0.05])
     x0, y0 = rng.uniform(-1, 1, (2, 400))
     x1, y1 = x0 + rng.normal(0, 0.3, 400), y0 + rng.normal(0, 0.3, 400)
     flags = kernels.crossings(x0, y0, x1, y1, old, new)
