@@ -315,12 +315,8 @@ class VortexFlow:
                                                 f"must be finite with shape {xy.shape}")
                 new_nodes, vel_nodes = resample(xy, self._fractions, bv)
         if not self._solved:
-            # impulsive start: the flow at the current time, before any motion
-            self._stream = stream
-            self._body_vel = self._collocation_velocity(old_nodes, vel_nodes)
-            self._place_and_solve(old_nodes)
-            self._solved = True
-            self._gamma_cum = self._cumulative(old_nodes)
+            # impulsive start: the flow at the current time with this free stream
+            self.start(stream, vel_nodes)
         i_old, l_old = self._bound_impulse(old_nodes)
         s_old = self._first_moment(i_old)
         stream_old = self._stream
@@ -388,6 +384,22 @@ class VortexFlow:
         self._gamma_cum = self._cumulative(new_nodes)
         dp, pforce, pmoment = self._pressure(new_nodes, gcum_old, dt, x0)
         return self._loads(force, moment, pforce, pmoment, dp, new_nodes)
+
+    def start(self, free_stream, body_velocity=None):
+        """Solve the flow at the current time (the impulsive start) with the given free
+        stream and the body's velocities at its panel nodes, (M + 1, 2), or None for a body at
+        rest. ``advance`` calls it on first use if it was not called."""
+        if self._solved:
+            raise SimulationError("VortexFlow.start: the flow has already started")
+        self._stream = _check_vec("free_stream", free_stream)
+        vel = None if body_velocity is None else np.asarray(body_velocity, dtype=float)
+        if vel is not None and (vel.shape != self._nodes.shape or not np.all(np.isfinite(vel))):
+            raise InvalidParameterError("body_velocity", "non-finite or wrong shape",
+                                        f"must be finite with shape {self._nodes.shape}")
+        self._body_vel = self._collocation_velocity(self._nodes, vel)
+        self._place_and_solve(self._nodes)
+        self._solved = True
+        self._gamma_cum = self._cumulative(self._nodes)
 
     # ----------------------------------------------------------------- pieces
     def _collocation_velocity(self, nodes, vel_nodes):

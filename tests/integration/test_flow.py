@@ -194,3 +194,15 @@ def test_normal_plate_mean_drag_converges_in_panels_and_time_step():
     base = mean_cd()
     assert abs(mean_cd(n_panels=80) / base - 1) < 0.05
     assert abs(mean_cd(dt=0.02) / base - 1) < 0.05
+
+
+def test_explicit_start_from_still_air():
+    flow = VortexFlow(PLATE)
+    flow.start((0.0, 0.0))
+    loads = flow.advance(0.1, (0.0, 0.0))
+    assert np.all(loads.force == 0.0) and flow.n_vortices == 4
+    with pytest.raises(Exception, match="already started"):
+        flow.start((1.0, 0.0))
+    # then the stream starts: the same impulsive start as without the explicit call
+    a = flow.advance(0.04, (1.0, 0.0))
+    assert np.all(np.isfinite(a.force)) and a.force[0] > 0
