@@ -18,6 +18,7 @@ __all__ = [
     "InitialState",
     "ParachuteParams",
     "SolverOptions",
+    "check_positive",
     "paper_initial_state",
     "paper_params",
 ]
@@ -33,11 +34,16 @@ def _check_finite(name: str, value: float) -> float:
     return v
 
 
-def _check_positive(name: str, value: float) -> float:
+def check_positive(name: str, value: float) -> float:
+    """``value`` as a float if it is a finite number > 0; else InvalidParameterError naming
+    ``name``."""
     v = _check_finite(name, value)
     if v <= 0.0:
         raise InvalidParameterError(name, value, "must be > 0")
     return v
+
+
+_check_positive = check_positive
 
 
 def _check_nonnegative(name: str, value: float) -> float:

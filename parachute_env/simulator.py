@@ -22,7 +22,14 @@ import numpy as np
 
 from .aero import Aerodynamics, AeroLoads, Kinematics, make_aero
 from .errors import ConvergenceError, InvalidParameterError, SimulationError
-from .params import InitialState, ParachuteParams, SolverOptions, paper_initial_state, paper_params
+from .params import (
+    InitialState,
+    ParachuteParams,
+    SolverOptions,
+    check_positive,
+    paper_initial_state,
+    paper_params,
+)
 from .physics import dynamics as dyn
 from .physics import kernels
 from .physics.canopy import CanopyShape, rotation
@@ -265,12 +272,7 @@ class Simulator:
         or the shape iteration fails, SimulationError for a non-finite state. On an error the
         simulator keeps its last good state.
         """
-        try:
-            dt = float(dt)
-        except (TypeError, ValueError):
-            raise InvalidParameterError("dt", dt, "must be a number") from None
-        if not (math.isfinite(dt) and dt > 0.0):
-            raise InvalidParameterError("dt", dt, "must be finite and > 0")
+        dt = check_positive("dt", dt)
         if rest_lengths is not None:
             rest = np.asarray(rest_lengths, dtype=float)
             if rest.shape != (2,) or not np.all(np.isfinite(rest)) or np.any(rest <= 0.0):

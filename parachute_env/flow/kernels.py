@@ -107,6 +107,17 @@ def panel_velocity_unit(x, y, ax, ay, tx, ty, length):
     return ua, va, ub, vb
 
 
+@njit(cache=True)
+def _panel_velocity_at(nodes, j, x, y):
+    """panel_velocity_unit for panel j of the polyline ``nodes``."""
+    ax = nodes[j, 0]
+    ay = nodes[j, 1]
+    dx = nodes[j + 1, 0] - ax
+    dy = nodes[j + 1, 1] - ay
+    length = np.sqrt(dx * dx + dy * dy)
+    return panel_velocity_unit(x, y, ax, ay, dx / length, dy / length, length)
+
+
 @njit(parallel=True, fastmath=True, cache=True)
 def sheet_velocity_on_points(px, py, nodes, gamma):
     """Velocity at the points induced by the bound sheet: nodes (M+1, 2), nodal strengths
@@ -119,13 +130,7 @@ def sheet_velocity_on_points(px, py, nodes, gamma):
         su = 0.0
         sv = 0.0
         for j in range(m):
-            ax = nodes[j, 0]
-            ay = nodes[j, 1]
-            dx = nodes[j + 1, 0] - ax
-            dy = nodes[j + 1, 1] - ay
-            length = np.sqrt(dx * dx + dy * dy)
-            ua, va, ub, vb = panel_velocity_unit(px[i], py[i], ax, ay, dx / length, dy / length,
-                                                 length)
+            ua, va, ub, vb = _panel_velocity_at(nodes, j, px[i], py[i])
             su += gamma[j] * ua + gamma[j + 1] * ub
             sv += gamma[j] * va + gamma[j + 1] * vb
         u[i] = su
@@ -141,13 +146,7 @@ def sheet_influence(nodes, cx, cy, nx, ny):
     a = np.zeros((cx.shape[0], m + 1))
     for i in range(cx.shape[0]):
         for j in range(m):
-            ax = nodes[j, 0]
-            ay = nodes[j, 1]
-            dx = nodes[j + 1, 0] - ax
-            dy = nodes[j + 1, 1] - ay
-            length = np.sqrt(dx * dx + dy * dy)
-            ua, va, ub, vb = panel_velocity_unit(cx[i], cy[i], ax, ay, dx / length, dy / length,
-                                                 length)
+            ua, va, ub, vb = _panel_velocity_at(nodes, j, cx[i], cy[i])
             a[i, j] += ua * nx[i] + va * ny[i]
             a[i, j + 1] += ub * nx[i] + vb * ny[i]
     return a

@@ -39,6 +39,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..errors import InvalidParameterError, SimulationError
+from ..params import check_positive
+from ..physics.kernels import projected_width
 from . import kernels
 from .body import check_polyline, cosine_fractions, panel_geometry, resample
 
@@ -288,12 +290,7 @@ class VortexFlow:
         (same number of points as at construction is not required) and its point velocities
         (same shape as ``body_xy``; default: from the change of geometry over dt). Returns the
         loads at the new time."""
-        try:
-            dt = float(dt)
-        except (TypeError, ValueError):
-            raise InvalidParameterError("dt", dt, "must be a number") from None
-        if not (math.isfinite(dt) and dt > 0.0):
-            raise InvalidParameterError("dt", dt, "must be finite and > 0")
+        dt = check_positive("dt", dt)
         stream = _check_vec("free_stream", free_stream)
         x0 = _check_vec("moment_point", moment_point)
         old_nodes = self._nodes
@@ -570,7 +567,7 @@ class VortexFlow:
         speed = math.hypot(u[0], u[1])
         if speed > 0.0:
             d = u / speed
-            width = float(kernels_projected_width(nodes, d))
+            width = float(projected_width(nodes, d[0], d[1]))
             q = 0.5 * self.config.density * speed * speed
             cd = float(force @ d) / (q * width)
             cl = float(force @ np.array([-d[1], d[0]])) / (q * width)
@@ -585,8 +582,3 @@ class VortexFlow:
                          width=width, n_vortices=self.n_vortices,
                          circulation=self.circulation())
 
-
-def kernels_projected_width(nodes, direction):
-    """Width of the polyline normal to a unit direction."""
-    p = -direction[1] * nodes[:, 0] + direction[0] * nodes[:, 1]
-    return p.max() - p.min()
