@@ -10,7 +10,21 @@ from .params import InitialState, ParachuteParams, SolverOptions, paper_initial_
 
 __version__ = "0.1.0"
 
+ENV_ID = "ParachuteDescent-v0"
+
+
+def _register():
+    import gymnasium
+
+    if ENV_ID not in gymnasium.registry:
+        gymnasium.register(id=ENV_ID, entry_point="parachute_env.envs:ParachuteDescentEnv",
+                           max_episode_steps=300)
+
+
+_register()
+
 __all__ = [
+    "ENV_ID",
     "ConvergenceError",
     "InitialState",
     "InvalidParameterError",

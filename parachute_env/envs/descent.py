@@ -1,0 +1,296 @@
+"""ParachuteDescent-v0: damp the pitch and swing of a round parachute with its risers."""
+
+from __future__ import annotations
+
+import math
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+
+from ..errors import InvalidParameterError, SimulationError
+from ..params import check_positive
+from ..scenarios import SCENARIOS, make_scenario
+from ..simulator import SimState, Simulator
+from .actuator import RiserActuator
+
+__all__ = ["OBSERVATION_BOUNDS", "ParachuteDescentEnv"]
+
+#: (name, unit, low, high) of each observation entry
+OBSERVATION_BOUNDS = (
+    ("pitch", "rad", -math.pi, math.pi),
+    ("pitch_rate", "rad/s", -20.0, 20.0),
+    ("swing", "rad", -math.pi, math.pi),
+    ("swing_rate", "rad/s", -20.0, 20.0),
+    ("canopy_vx", "m/s", -50.0, 50.0),
+    ("canopy_vy", "m/s", -50.0, 50.0),
+    ("cargo_rel_vx", "m/s", -50.0, 50.0),
+    ("cargo_rel_vy", "m/s", -50.0, 50.0),
+    ("rest_length_1", "m", 0.0, 100.0),
+    ("rest_length_2", "m", 0.0, 100.0),
+    ("drag_coefficient", "-", 0.0, 10.0),
+    ("lift_coefficient", "-", -10.0, 10.0),
+)
+
+DEFAULT_REWARD_WEIGHTS = {"pitch": 1.0, "pitch_rate": 0.5, "swing": 1.0, "swing_rate": 0.5,
+                          "effort": 0.1}
+# angles and rates are measured in these units in the reward: 0.1 rad, 0.2 rad/s
+_REWARD_SCALES = {"pitch": 0.1, "pitch_rate": 0.2, "swing": 0.1, "swing_rate": 0.2}
+
+
+def swing_angle(state: SimState) -> tuple[float, float]:
+    """Angle (rad) of the vector O -> cargo from -j, and its rate (rad/s)."""
+    r = state.cargo_position - state.canopy_position
+    v = state.cargo_velocity - state.canopy_velocity
+    beta = math.atan2(r[0], -r[1])
+    rate = (-r[1] * v[0] + r[0] * v[1]) / float(r @ r)
+    return beta, rate
+
+
+class ParachuteDescentEnv(gym.Env):
+    """
+    ## Description
+
+    A round parachute descends with its cargo after deployment. The canopy is an inextensible
+    elastic rod (a cross-section of the canopy) whose shape is quasi-static; two elastic cords
+    (risers) tie its ends to the cargo; canopy and cargo move as a two-body system under
+    gravity, cord tensions and aerodynamic loads (the model of "Model for Parachute Canopy
+    Deformation and Feedback on Descent Properties", docs/model.md). The agent shortens and
+    lengthens the two risers to damp the canopy's pitch oscillation and the cargo's swing.
+    The physics lives in :class:`parachute_env.simulator.Simulator`; this class only maps
+    actions, observations and rewards.
+
+    ## Action Space
+
+    ``Box(-1, 1, (2,), float32)``. Entry i commands cord i's rest length
+    h0 (1 + actuator_stroke a_i) (default stroke 0.1: +-10 % of h0 = +-4 m). A rate-limited
+    actuator (default 1 m/s) moves the rest length toward the command. Actions outside the
+    bounds are clipped; a non-finite or wrong-shaped action raises
+    ``parachute_env.InvalidParameterError``.
+
+    ## Observation Space
+
+    ``Box(low, high, (12,), float32)``, clipped to these bounds:
+
+    | index | observation | unit | low | high |
+    |---|---|---|---|---|
+    | 0 | pitch psi (rod tangent at O from the x axis) | rad | -pi | pi |
+    | 1 | pitch rate | rad/s | -20 | 20 |
+    | 2 | cargo swing relative to the canopy axis (angle of O -> cargo from -j, minus psi) | rad | -pi | pi |
+    | 3 | swing rate (relative) | rad/s | -20 | 20 |
+    | 4 | canopy velocity, horizontal | m/s | -50 | 50 |
+    | 5 | canopy velocity, vertical | m/s | -50 | 50 |
+    | 6 | cargo velocity relative to the canopy, horizontal | m/s | -50 | 50 |
+    | 7 | cargo velocity relative to the canopy, vertical | m/s | -50 | 50 |
+    | 8 | rest length of cord 1 (actuator state) | m | 0 | 100 |
+    | 9 | rest length of cord 2 | m | 0 | 100 |
+    | 10 | drag coefficient C_D (3D) | - | 0 | 10 |
+    | 11 | lift coefficient C_L (3D) | - | -10 | 10 |
+
+    ## Rewards
+
+    r = -(w_p (psi/0.1)^2 + w_pr (psi'/0.2)^2 + w_s (swing/0.1)^2 + w_sr (swing'/0.2)^2
+    + w_e |a|^2), angles in rad and rates in rad/s: a step with a 3 deg pitch and a 3 deg
+    swing earns about -0.5, and paper simulation 1 under random actions averages about -1 a
+    step. Default weights
+    ``{"pitch": 1, "pitch_rate": 0.5, "swing": 1, "swing_rate": 0.5, "effort": 0.1}``. Each
+    term is in ``info`` as ``reward_<name>``. A physical failure ends the episode with the
+    reward ``-failure_penalty`` (default 10).
+
+    ## Starting State
+
+    ``scenario="paper1"`` (default): the paper's simulation 1 (1000 kg cargo 43 m below O,
+    moving sideways at 1 m/s; psi = 0; at rest). ``"paper2"``: simulation 2 (6000 kg, cargo at
+    (2, -44) m, psi = 10 deg). ``"random"``: around simulation 1, drawn from ``np_random``:
+    pitch within +-15 deg, cargo within 5 m sideways and 40-50 m below O, cargo velocity within
+    +-1.5 m/s per component, cargo mass 800-1500 kg, cord stiffness 150-300 N/m, steady
+    horizontal wind within +-2 m/s (``parachute_env.scenarios.RANDOM_RANGES``).
+
+    ## Episode End
+
+    - ``terminated`` on a physical failure, with the reason in ``info["failure"]``: a solver
+      failure or non-finite state (the simulator keeps its last good state, so the returned
+      observation stays finite), a cord stretched beyond (1 + cord_strain_limit) times its rest
+      length (default limit 6), or an inverted canopy (|psi| > pi/2 or a cup volume below 0).
+    - ``truncated`` at ``episode_seconds`` (default 30 s): 300 steps at control_dt = 0.1 s,
+      which is also the registered ``max_episode_steps``.
+
+    ## Arguments
+
+    ``gymnasium.make("ParachuteDescent-v0", scenario="paper1", aero="lumped",
+    fidelity="fast", control_dt=0.1, episode_seconds=30.0, reward_weights=None,
+    actuator_stroke=0.1, actuator_rate=1.0, cord_strain_limit=6.0, failure_penalty=10.0,
+    render_mode=None)``
+
+    - ``aero``: "lumped" (C_D = 1.5, Eq. 17). "vortex" (the vortex method, Sec. IV) is not
+      available yet and raises ``InvalidParameterError``.
+    - ``fidelity``: "fast" or "paper" (used by the vortex mode).
+    - ``render_mode``: "rgb_array" (uint8 H x W x 3, headless) or "human" (a matplotlib
+      window); ``metadata["render_fps"]`` is 1 / control_dt.
+
+    ## Version History
+
+    - v0: first version; lumped aerodynamics only for now (the vortex coupling is pending).
+    """
+
+    metadata = {"render_modes": ["rgb_array", "human"], "render_fps": 10}
+
+    def __init__(self, scenario: str = "paper1", aero: str = "lumped", fidelity: str = "fast",
+                 control_dt: float = 0.1, episode_seconds: float = 30.0,
+                 reward_weights: dict | None = None, actuator_stroke: float = 0.1,
+                 actuator_rate: float = 1.0, cord_strain_limit: float = 6.0,
+                 failure_penalty: float = 10.0, render_mode: str | None = None):
+        if scenario not in SCENARIOS:
+            raise InvalidParameterError("scenario", scenario, f"must be one of {SCENARIOS}")
+        if aero != "lumped":
+            raise InvalidParameterError(
+                "aero", aero, "only 'lumped' is available: the vortex coupling is pending")
+        if fidelity not in ("fast", "paper"):
+            raise InvalidParameterError("fidelity", fidelity, "must be 'fast' or 'paper'")
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise InvalidParameterError("render_mode", render_mode,
+                                        f"must be one of {self.metadata['render_modes']}")
+        self.scenario, self.aero, self.fidelity = scenario, aero, fidelity
+        self.control_dt = check_positive("control_dt", control_dt)
+        self.episode_seconds = check_positive("episode_seconds", episode_seconds)
+        self.max_steps = max(1, round(self.episode_seconds / self.control_dt))
+        weights = dict(DEFAULT_REWARD_WEIGHTS)
+        for key, value in (reward_weights or {}).items():
+            if key not in weights:
+                raise InvalidParameterError("reward_weights", key,
+                                            f"keys must be among {sorted(weights)}")
+            v = float(value)
+            if not (math.isfinite(v) and v >= 0.0):
+                raise InvalidParameterError(f"reward_weights[{key!r}]", value, "must be >= 0")
+            weights[key] = v
+        self.reward_weights = weights
+        self.actuator_stroke = check_positive("actuator_stroke", actuator_stroke)
+        self.actuator_rate = check_positive("actuator_rate", actuator_rate)
+        self.cord_strain_limit = check_positive("cord_strain_limit", cord_strain_limit)
+        self.failure_penalty = float(failure_penalty)
+        self.render_mode = render_mode
+        self.metadata = dict(self.metadata, render_fps=1.0 / self.control_dt)
+        low = np.array([b[2] for b in OBSERVATION_BOUNDS], dtype=np.float32)
+        high = np.array([b[3] for b in OBSERVATION_BOUNDS], dtype=np.float32)
+        self.observation_space = spaces.Box(low, high, dtype=np.float32)
+        self.action_space = spaces.Box(-1.0, 1.0, shape=(2,), dtype=np.float32)
+        self.sim: Simulator | None = None
+        self._renderer = None
+        self._steps = 0
+        self._last_obs = None
+
+    # ------------------------------------------------------------------ gymnasium API
+    def reset(self, *, seed=None, options=None):
+        super().reset(seed=seed)
+        params, state = make_scenario(self.scenario, self.np_random)
+        self.sim = Simulator(params, state, aero=self.aero)
+        self.actuator = RiserActuator(params.cord_rest_length, self.actuator_stroke,
+                                      self.actuator_rate)
+        self._steps = 0
+        obs = self._observation(self.sim.state)
+        self._last_obs = obs
+        return obs.copy(), self._info(self.sim.state, {}, None)
+
+    def step(self, action):
+        if self.sim is None:
+            raise InvalidParameterError("step", "called before reset", "call reset() first")
+        a = np.asarray(action, dtype=np.float64)
+        if a.shape != (2,):
+            raise InvalidParameterError("action", action, "must have shape (2,)")
+        if not np.all(np.isfinite(a)):
+            raise InvalidParameterError("action", action, "must be finite")
+        a = np.clip(a, -1.0, 1.0)
+        rest = self.actuator.step(a, self.control_dt)
+        failure = None
+        try:
+            state = self.sim.step(self.control_dt, rest_lengths=rest)
+        except SimulationError as exc:  # includes ConvergenceError
+            failure = f"simulation: {exc}"
+            state = self.sim.state
+        if failure is None:
+            failure = self._physical_failure(state)
+        self._steps += 1
+        terms = self._reward_terms(state, a)
+        if failure is None:
+            reward = -sum(terms.values())
+        else:
+            reward = -self.failure_penalty
+        obs = self._observation(state)
+        self._last_obs = obs
+        terminated = failure is not None
+        truncated = (not terminated) and self._steps >= self.max_steps
+        if self.render_mode == "human":
+            self.render()
+        return obs.copy(), float(reward), terminated, truncated, self._info(state, terms, failure)
+
+    def render(self):
+        if self.render_mode is None:
+            gym.logger.warn("render() called without a render_mode; set render_mode at make()")
+            return None
+        if self.sim is None:
+            return None
+        if self._renderer is None:
+            from .render import Renderer
+
+            self._renderer = Renderer(human=self.render_mode == "human")
+        return self._renderer.draw(self.sim.state, self._vortices())
+
+    def close(self):
+        if self._renderer is not None:
+            self._renderer.close()
+            self._renderer = None
+
+    # ------------------------------------------------------------------ pieces
+    def _vortices(self):
+        flow = getattr(self.sim.aero, "flow", None)
+        return None if flow is None else flow.vortices
+
+    def _physical_failure(self, state: SimState) -> str | None:
+        strain = state.cord_lengths / state.rest_lengths - 1.0
+        if np.any(strain > self.cord_strain_limit):
+            i = int(np.argmax(strain))
+            return f"cord {i + 1} stretched {strain[i]:.2f} beyond its rest length"
+        if abs(state.pitch) > 0.5 * math.pi or state.volume < 0.0:
+            return f"inverted canopy (pitch {math.degrees(state.pitch):.1f} deg, " \
+                   f"volume {state.volume:.1f} m^3)"
+        return None
+
+    def _angles(self, state: SimState):
+        beta, beta_rate = swing_angle(state)
+        swing = math.remainder(beta - state.pitch, 2.0 * math.pi)
+        return state.pitch, state.pitch_rate, swing, beta_rate - state.pitch_rate
+
+    def _reward_terms(self, state: SimState, action) -> dict:
+        pitch, pitch_rate, swing, swing_rate = self._angles(state)
+        w = self.reward_weights
+        values = {"pitch": pitch, "pitch_rate": pitch_rate, "swing": swing,
+                  "swing_rate": swing_rate}
+        terms = {k: w[k] * (values[k] / _REWARD_SCALES[k]) ** 2 for k in values}
+        terms["effort"] = w["effort"] * float(np.dot(action, action))
+        return terms
+
+    def _observation(self, state: SimState) -> np.ndarray:
+        pitch, pitch_rate, swing, swing_rate = self._angles(state)
+        rel_v = state.cargo_velocity - state.canopy_velocity
+        obs = np.array([pitch, pitch_rate, swing, swing_rate, state.canopy_velocity[0],
+                        state.canopy_velocity[1], rel_v[0], rel_v[1], state.rest_lengths[0],
+                        state.rest_lengths[1], state.drag_coefficient, state.lift_coefficient])
+        obs = np.nan_to_num(obs, nan=0.0)
+        return np.clip(obs, self.observation_space.low, self.observation_space.high).astype(
+            np.float32)
+
+    def _info(self, state: SimState, terms: dict, failure) -> dict:
+        pitch, pitch_rate, swing, swing_rate = self._angles(state)
+        info = {f"reward_{k}": -v for k, v in terms.items()}
+        info.update(time=state.time, pitch=pitch, pitch_rate=pitch_rate, swing=swing,
+                    swing_rate=swing_rate, drag_coefficient=state.drag_coefficient,
+                    drag_coefficient_2d=state.aero.get("drag_coefficient_2d"),
+                    n_vortices=int(state.aero.get("n_vortices", 0)),
+                    rest_lengths=state.rest_lengths.copy(), tension=state.tension.copy(),
+                    failure=failure)
+        return info
+
+    def __getstate__(self):
+        d = dict(self.__dict__)
+        d["_renderer"] = None
+        return d

@@ -1,0 +1,194 @@
+"""ParachuteDescent-v0: Gymnasium and SB3 conventions, reproducibility, failures, soak."""
+
+import math
+import pickle
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+import parachute_env  # noqa: F401  (registers the env)
+from parachute_env import InvalidParameterError
+from parachute_env.envs import ParachuteDescentEnv
+
+
+def test_registered_under_both_names():
+    for env_id in ("ParachuteDescent-v0", "parachute_env:ParachuteDescent-v0"):
+        env = gym.make(env_id)
+        assert env.spec.max_episode_steps == 300
+        env.close()
+
+
+def test_gymnasium_env_checker_passes_without_warnings(recwarn):
+    from gymnasium.utils.env_checker import check_env
+
+    check_env(gym.make("ParachuteDescent-v0").unwrapped, skip_render_check=True)
+    ours = [w for w in recwarn if "parachute_env" in str(w.filename)]
+    assert not ours, [str(w.message) for w in ours]
+
+
+def test_sb3_env_checker_passes_without_warnings(recwarn):
+    checker = pytest.importorskip("stable_baselines3.common.env_checker")
+    checker.check_env(ParachuteDescentEnv(scenario="random"), warn=True)
+    ours = [w for w in recwarn if "parachute_env" in str(w.filename)
+            or "check_env" in str(w.message)]
+    assert not ours, [str(w.message) for w in ours]
+
+
+@pytest.mark.parametrize("scenario", ["paper1", "paper2", "random"])
+def test_same_seed_and_actions_give_identical_trajectories(scenario):
+    def rollout(seed):
+        env = ParachuteDescentEnv(scenario=scenario)
+        obs, _ = env.reset(seed=seed)
+        rng = np.random.default_rng(5)
+        out = [obs]
+        for _ in range(40):
+            obs, *_ = env.step(rng.uniform(-1, 1, 2).astype(np.float32))
+            out.append(obs)
+        return np.array(out)
+
+    np.testing.assert_array_equal(rollout(11), rollout(11))
+    if scenario == "random":
+        assert not np.array_equal(rollout(11), rollout(12))
+
+
+def test_observations_are_float32_copies_inside_bounds():
+    env = ParachuteDescentEnv(scenario="random")
+    obs, _ = env.reset(seed=3)
+    for _ in range(50):
+        assert obs.dtype == np.float32 and env.observation_space.contains(obs)
+        obs[:] = 1e6  # a view would corrupt the env
+        obs, *_ = env.step(env.action_space.sample())
+    assert env.observation_space.contains(obs)
+
+
+def test_actions_are_clipped_and_bad_actions_raise():
+    env = ParachuteDescentEnv()
+    env.reset(seed=0)
+    for _ in range(50):  # 4 m of stroke at 1 m/s
+        env.step(np.array([5.0, -5.0]))
+    h0 = env.sim.params.cord_rest_length
+    np.testing.assert_allclose(env.sim.state.rest_lengths, [1.1 * h0, 0.9 * h0])
+    for bad in ([np.nan, 0.0], [0.0, np.inf], [0.0, 0.0, 0.0], [[0.0, 0.0]]):
+        with pytest.raises(InvalidParameterError, match="action"):
+            env.step(np.array(bad))
+
+
+def test_actuator_is_rate_limited():
+    env = ParachuteDescentEnv(actuator_rate=0.5)
+    env.reset(seed=0)
+    _, _, _, _, info = env.step(np.array([1.0, -1.0]))
+    np.testing.assert_allclose(info["rest_lengths"], [40.05, 39.95])
+
+
+def test_reward_terms_in_info_sum_to_reward():
+    env = ParachuteDescentEnv(scenario="paper2")
+    env.reset(seed=0)
+    for _ in range(20):
+        _, reward, _, _, info = env.step(np.array([0.3, -0.2]))
+        parts = sum(v for k, v in info.items() if k.startswith("reward_"))
+        assert reward == pytest.approx(parts)
+    for key in ("pitch", "pitch_rate", "swing", "swing_rate", "drag_coefficient",
+                "drag_coefficient_2d", "n_vortices", "failure"):
+        assert key in info
+
+
+def test_truncation_at_time_limit_and_termination_on_failure():
+    env = gym.make("ParachuteDescent-v0")
+    env.reset(seed=0)
+    steps, truncated, terminated = 0, False, False
+    while not (truncated or terminated):
+        *_, terminated, truncated, info = env.step(np.zeros(2, dtype=np.float32))
+        steps += 1
+    assert truncated and not terminated and steps == 300
+    # a cord strain limit below the initial stretch: a physical failure at once
+    env = ParachuteDescentEnv(cord_strain_limit=0.01)
+    env.reset(seed=0)
+    obs, reward, terminated, truncated, info = env.step(np.zeros(2))
+    assert terminated and not truncated and "cord" in info["failure"]
+    assert np.all(np.isfinite(obs)) and math.isfinite(reward)
+
+
+def test_solver_failure_terminates_with_finite_observation(monkeypatch):
+    from parachute_env.errors import ConvergenceError
+
+    env = ParachuteDescentEnv()
+    env.reset(seed=0)
+
+    def fail(*args, **kwargs):
+        raise ConvergenceError("forced")
+
+    monkeypatch.setattr(env.sim, "step", fail)
+    obs, reward, terminated, _, info = env.step(np.zeros(2))
+    assert terminated and "forced" in info["failure"] and np.all(np.isfinite(obs))
+    assert reward == -env.failure_penalty
+
+
+def test_bad_arguments_raise():
+    for kwargs, field in (({"scenario": "moon"}, "scenario"), ({"control_dt": 0.0}, "control_dt"),
+                          ({"aero": "magic"}, "aero"), ({"render_mode": "ascii"}, "render_mode"),
+                          ({"reward_weights": {"pitch": -1}}, "reward_weights"),
+                          ({"actuator_stroke": 2.0}, "actuator_stroke")):
+        with pytest.raises(InvalidParameterError, match=field):
+            ParachuteDescentEnv(**kwargs).reset(seed=0)
+
+
+def test_render_rgb_array_headless():
+    env = ParachuteDescentEnv(render_mode="rgb_array")
+    env.reset(seed=0)
+    env.step(np.zeros(2))
+    img = env.render()
+    assert img.dtype == np.uint8 and img.ndim == 3 and img.shape[2] == 3
+    assert img.std() > 0  # not blank
+    assert env.metadata["render_fps"] == pytest.approx(10.0)
+    env.close()
+
+
+def test_pickles_and_runs_in_vector_envs():
+    env = ParachuteDescentEnv(scenario="random", render_mode="rgb_array")
+    env.reset(seed=1)
+    env.render()
+    clone = pickle.loads(pickle.dumps(env))
+    a = env.step(np.zeros(2))[0]
+    b = clone.step(np.zeros(2))[0]
+    np.testing.assert_array_equal(a, b)
+    vec = gym.vector.AsyncVectorEnv([lambda: gym.make("ParachuteDescent-v0",
+                                                      scenario="random")] * 2)
+    obs, _ = vec.reset(seed=[1, 2])
+    for _ in range(5):
+        obs, *_ = vec.step(np.zeros((2, 2), dtype=np.float32))
+    assert obs.shape == (2, 12) and np.all(np.isfinite(obs))
+    vec.close()
+
+
+def test_runs_in_sb3_subproc_vec_env():
+    vec_env = pytest.importorskip("stable_baselines3.common.vec_env")
+    vec = vec_env.SubprocVecEnv([lambda: ParachuteDescentEnv(scenario="random")] * 2)
+    vec.seed(3)
+    obs = vec.reset()
+    for _ in range(5):
+        obs, *_ = vec.step(np.zeros((2, 2), dtype=np.float32))
+    assert obs.shape == (2, 12) and np.all(np.isfinite(obs))
+    vec.close()
+
+
+def test_soak_random_actions_across_scenarios():
+    import tracemalloc
+
+    rng = np.random.default_rng(0)
+    envs = [ParachuteDescentEnv(scenario=s) for s in ("paper1", "paper2", "random")]
+    for k, env in enumerate(envs):
+        env.reset(seed=k)
+    tracemalloc.start()
+    steps, memory = 0, []
+    while steps < 10_000:
+        for k, env in enumerate(envs):
+            obs, reward, terminated, truncated, _ = env.step(rng.uniform(-1, 1, 2))
+            assert np.all(np.isfinite(obs)) and math.isfinite(reward)
+            if terminated or truncated:
+                env.reset(seed=steps + k)
+            steps += 1
+        if steps % 1500 < 3:
+            memory.append(tracemalloc.get_traced_memory()[0])
+    tracemalloc.stop()
+    assert memory[-1] < memory[1] + 2_000_000  # flat: no growth beyond 2 MB
