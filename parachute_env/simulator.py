@@ -2,15 +2,18 @@
 
 Each call of :meth:`Simulator.step` advances the system by ``dt`` seconds in three parts:
 
-1. the rigid-body ODE of canopy and cargo with the rod's shape and the aerodynamic loads
-   frozen (Eqs. 12-15, 17, 26-28; :mod:`parachute_env.physics.dynamics`), integrated with an
-   adaptive Dormand-Prince 5(4) Runge-Kutta;
+1. the rigid-body ODE of canopy and cargo (Eqs. 12-15, 17, 26-28;
+   :mod:`parachute_env.physics.dynamics`), integrated with an adaptive Dormand-Prince 5(4)
+   Runge-Kutta, with the rod's shape entries (and smooth aerodynamic loads) extrapolated
+   linearly through the step at rates estimated for its midpoint, noisy loads frozen;
 2. the quasi-static rod shape (Eqs. 7, 29) from the new cord tensions, the rod weight and
-   the pressure load, iterating shape and tension to convergence
-   (:func:`parachute_env.physics.kernels.hanging_half`); the instantaneous change of the mass
-   distribution conserves the canopy's linear and angular momentum (the d(m)/dt term of
-   d(m V)/dt = F, with the captured air at rest relative to the wind);
+   the pressure load, shape and tension solved together
+   (:func:`parachute_env.physics.kernels.hanging_half`); the remaining jump of the mass
+   distribution conserves the canopy's generalized momentum (the d(m)/dt term of
+   d(m V)/dt = F, with captured air at rest relative to the wind);
 3. the aerodynamic model, advanced with the new geometry and velocities.
+
+docs/model.md, section 7, explains why this makes the step second order in dt.
 """
 
 from __future__ import annotations
@@ -202,7 +205,7 @@ class Simulator:
         """Load the aerodynamic products into pv; for a model with smooth loads, also their
         rates at the next step's midpoint, so that the ODE extrapolates them through the step."""
         new = np.array([loads.drag_area, loads.lift_area, loads.moment_volume])
-        if not np.all(np.isfinite(new)):
+        if not math.isfinite(float(new.sum())):
             raise SimulationError(f"aerodynamic model returned non-finite loads {new}")
         rates = np.zeros(3)
         if dt is not None and self.aero.smooth:
@@ -287,7 +290,7 @@ class Simulator:
         if status == dyn.ODE_TOO_MANY_STEPS:
             raise ConvergenceError(f"ODE step of {dt} s needed more than {o.max_ode_substeps} "
                                    f"Runge-Kutta substeps at t={self._time:.6g} s")
-        if status != dyn.ODE_OK or not np.all(np.isfinite(y)):
+        if status != dyn.ODE_OK or not math.isfinite(float(y.sum())):
             raise SimulationError(f"non-finite state in the ODE step at t={self._time:.6g} s")
         # 2. shape and tension; the shape entries were extrapolated through the step at the
         #    rates estimated for its midpoint, and the remaining jump conserves the canopy's
@@ -309,7 +312,7 @@ class Simulator:
         self._remap_velocities(y, shape.mass, (predicted, rates_old, self._spin),
                                (entries, rates[:-1], rates[-1]))
         y[11] += self._kinetic(y, entries, shape.mass) - kinetic
-        if not np.all(np.isfinite(y)):
+        if not math.isfinite(float(y.sum())):
             raise SimulationError(f"non-finite state after the shape update at "
                                   f"t={self._time + dt:.6g} s")
         self._last_diff = (diff, dt)
@@ -354,10 +357,13 @@ class Simulator:
         lin = (mr * (v + om * np.array([-c_old[1], c_old[0]]) + rot @ r_old[2:4])
                + kept * (v - w) + e_new[0] * w - mr * (rot @ r_new[2:4]))
         ang = e_old[1] * om + mr * (c_old[0] * v[1] - c_old[1] * v[0]) + s_old - s_new
+        # solve [[mt, 0, -mr cy], [0, mt, mr cx], [-mr cy, mr cx, I]] (V, omega) = (lin, ang)
         mt = mr + e_new[0]
-        a = np.array([[mt, 0.0, -mr * c_new[1]], [0.0, mt, mr * c_new[0]],
-                      [-mr * c_new[1], mr * c_new[0], e_new[1]]])
-        y[5:8] = np.linalg.solve(a, np.array([lin[0], lin[1], ang]))
+        a02, a12 = -mr * c_new[1], mr * c_new[0]
+        omega = (ang - (a02 * lin[0] + a12 * lin[1]) / mt) / (e_new[1] - (a02**2 + a12**2) / mt)
+        y[5] = (lin[0] - a02 * omega) / mt
+        y[6] = (lin[1] - a12 * omega) / mt
+        y[7] = omega
 
     # ------------------------------------------------------------------ outputs
     def _make_state(self) -> SimState:

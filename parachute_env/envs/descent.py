@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from typing import ClassVar
 
 import gymnasium as gym
 import numpy as np
@@ -76,7 +77,7 @@ class ParachuteDescentEnv(gym.Env):
     |---|---|---|---|---|
     | 0 | pitch psi (rod tangent at O from the x axis) | rad | -pi | pi |
     | 1 | pitch rate | rad/s | -20 | 20 |
-    | 2 | cargo swing relative to the canopy axis (angle of O -> cargo from -j, minus psi) | rad | -pi | pi |
+    | 2 | cargo swing relative to the canopy axis (O -> cargo from -j, minus psi) | rad | -pi | pi |
     | 3 | swing rate (relative) | rad/s | -20 | 20 |
     | 4 | canopy velocity, horizontal | m/s | -50 | 50 |
     | 5 | canopy velocity, vertical | m/s | -50 | 50 |
@@ -133,7 +134,7 @@ class ParachuteDescentEnv(gym.Env):
     - v0: first version; lumped aerodynamics only for now (the vortex coupling is pending).
     """
 
-    metadata = {"render_modes": ["rgb_array", "human"], "render_fps": 10}
+    metadata: ClassVar[dict] = {"render_modes": ["rgb_array", "human"], "render_fps": 10}
 
     def __init__(self, scenario: str = "paper1", aero: str = "lumped", fidelity: str = "fast",
                  control_dt: float = 0.1, episode_seconds: float = 30.0,
@@ -173,6 +174,7 @@ class ParachuteDescentEnv(gym.Env):
         low = np.array([b[2] for b in OBSERVATION_BOUNDS], dtype=np.float32)
         high = np.array([b[3] for b in OBSERVATION_BOUNDS], dtype=np.float32)
         self.observation_space = spaces.Box(low, high, dtype=np.float32)
+        self._low, self._high = low.astype(np.float64), high.astype(np.float64)
         self.action_space = spaces.Box(-1.0, 1.0, shape=(2,), dtype=np.float32)
         self.sim: Simulator | None = None
         self._renderer = None
@@ -187,9 +189,10 @@ class ParachuteDescentEnv(gym.Env):
         self.actuator = RiserActuator(params.cord_rest_length, self.actuator_stroke,
                                       self.actuator_rate)
         self._steps = 0
-        obs = self._observation(self.sim.state)
+        angles = self._angles(self.sim.state)
+        obs = self._observation(self.sim.state, angles)
         self._last_obs = obs
-        return obs.copy(), self._info(self.sim.state, {}, None)
+        return obs.copy(), self._info(self.sim.state, angles, {}, None)
 
     def step(self, action):
         if self.sim is None:
@@ -210,18 +213,20 @@ class ParachuteDescentEnv(gym.Env):
         if failure is None:
             failure = self._physical_failure(state)
         self._steps += 1
-        terms = self._reward_terms(state, a)
+        angles = self._angles(state)
+        terms = self._reward_terms(angles, a)
         if failure is None:
             reward = -sum(terms.values())
         else:
             reward = -self.failure_penalty
-        obs = self._observation(state)
+        obs = self._observation(state, angles)
         self._last_obs = obs
         terminated = failure is not None
         truncated = (not terminated) and self._steps >= self.max_steps
         if self.render_mode == "human":
             self.render()
-        return obs.copy(), float(reward), terminated, truncated, self._info(state, terms, failure)
+        return (obs.copy(), float(reward), terminated, truncated,
+                self._info(state, angles, terms, failure))
 
     def render(self):
         if self.render_mode is None:
@@ -260,8 +265,8 @@ class ParachuteDescentEnv(gym.Env):
         swing = math.remainder(beta - state.pitch, 2.0 * math.pi)
         return state.pitch, state.pitch_rate, swing, beta_rate - state.pitch_rate
 
-    def _reward_terms(self, state: SimState, action) -> dict:
-        pitch, pitch_rate, swing, swing_rate = self._angles(state)
+    def _reward_terms(self, angles, action) -> dict:
+        pitch, pitch_rate, swing, swing_rate = angles
         w = self.reward_weights
         values = {"pitch": pitch, "pitch_rate": pitch_rate, "swing": swing,
                   "swing_rate": swing_rate}
@@ -269,18 +274,17 @@ class ParachuteDescentEnv(gym.Env):
         terms["effort"] = w["effort"] * float(np.dot(action, action))
         return terms
 
-    def _observation(self, state: SimState) -> np.ndarray:
-        pitch, pitch_rate, swing, swing_rate = self._angles(state)
+    def _observation(self, state: SimState, angles) -> np.ndarray:
+        pitch, pitch_rate, swing, swing_rate = angles
         rel_v = state.cargo_velocity - state.canopy_velocity
         obs = np.array([pitch, pitch_rate, swing, swing_rate, state.canopy_velocity[0],
                         state.canopy_velocity[1], rel_v[0], rel_v[1], state.rest_lengths[0],
                         state.rest_lengths[1], state.drag_coefficient, state.lift_coefficient])
-        obs = np.nan_to_num(obs, nan=0.0)
-        return np.clip(obs, self.observation_space.low, self.observation_space.high).astype(
-            np.float32)
+        np.clip(obs, self._low, self._high, out=obs)  # the simulator's state is finite
+        return obs.astype(np.float32)
 
-    def _info(self, state: SimState, terms: dict, failure) -> dict:
-        pitch, pitch_rate, swing, swing_rate = self._angles(state)
+    def _info(self, state: SimState, angles, terms: dict, failure) -> dict:
+        pitch, pitch_rate, swing, swing_rate = angles
         info = {f"reward_{k}": -v for k, v in terms.items()}
         info.update(time=state.time, pitch=pitch, pitch_rate=pitch_rate, swing=swing,
                     swing_rate=swing_rate, drag_coefficient=state.drag_coefficient,
