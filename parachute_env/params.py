@@ -182,7 +182,11 @@ class SolverOptions:
     max_shape_iterations : int
         Iteration cap of the shape-tension iteration; beyond it a ConvergenceError is raised.
     max_ode_substeps : int
-        Cap of adaptive Runge-Kutta substeps in one call of ``Simulator.step``.
+        Cap of adaptive Runge-Kutta substeps in one staggered substep.
+    substep_safety : float or None
+        A call of ``Simulator.step(dt)`` is split into staggered substeps so that
+        omega dt_sub <= substep_safety for the stiffest mode (pitch under the cord torques,
+        cords' axial modes); ``None`` takes dt in one staggered step.
     """
 
     ode_rtol: float = 1e-8
@@ -190,6 +194,7 @@ class SolverOptions:
     shape_rtol: float = 1e-10
     max_shape_iterations: int = 100
     max_ode_substeps: int = 20000
+    substep_safety: float | None = 0.5
 
     def __post_init__(self):
         for name in ("ode_rtol", "ode_atol", "shape_rtol"):
@@ -197,6 +202,9 @@ class SolverOptions:
             if v >= 1.0:
                 raise InvalidParameterError(name, v, "must be < 1")
             object.__setattr__(self, name, v)
+        if self.substep_safety is not None:
+            object.__setattr__(self, "substep_safety",
+                               _check_positive("substep_safety", self.substep_safety))
         for name in ("max_shape_iterations", "max_ode_substeps"):
             n = getattr(self, name)
             if isinstance(n, bool) or not isinstance(n, int) or n < 1:

@@ -24,7 +24,7 @@ from dataclasses import dataclass, fields
 import numpy as np
 
 from .aero import Aerodynamics, AeroLoads, Kinematics, make_aero
-from .errors import ConvergenceError, InvalidParameterError, SimulationError
+from .errors import ConvergenceError, InvalidParameterError, ParachuteError, SimulationError
 from .params import (
     InitialState,
     ParachuteParams,
@@ -90,6 +90,9 @@ class SimState:
 
 
 _STATE_FIELDS = {f.name for f in fields(InitialState)}
+# the attributes a step changes (restored if it fails)
+_STEP_STATE = ("_y", "_pv", "_rest", "_theta_rel", "_h_hint", "_shape", "_time",
+               "_last_diff", "_last_aero_diff", "_loads", "_state")
 
 
 def _midpoint_rates(diff, last, dt):
@@ -163,7 +166,6 @@ class Simulator:
         self._rest = np.array([p.cord_rest_length, p.cord_rest_length])
         self._theta_rel = [np.zeros(p.nodes_per_half - 1), np.zeros(p.nodes_per_half - 1)]
         self._h_hint = 0.0
-        self._spin = 0.0
         self._last_diff = None
         self._last_aero_diff = None
         self._shape = CanopyShape.straight(p.half_length, p.nodes_per_half, p.rod_density)
@@ -271,18 +273,54 @@ class Simulator:
         """Advance by ``dt`` seconds; ``rest_lengths`` (m, two values) sets the cords' rest
         lengths from this step on. Returns the new state.
 
+        The step is split into as many staggered substeps as the stiffest mode needs
+        (``SolverOptions.substep_safety``; see :meth:`substeps`).
+
         Raises InvalidParameterError for a bad dt or rest lengths, ConvergenceError if the ODE
         or the shape iteration fails, SimulationError for a non-finite state. On an error the
-        simulator keeps its last good state.
+        simulator returns to the state it had before the call (the aerodynamic model's own
+        state excepted).
         """
         dt = check_positive("dt", dt)
+        rest = None
         if rest_lengths is not None:
             rest = np.asarray(rest_lengths, dtype=float)
             if rest.shape != (2,) or not np.all(np.isfinite(rest)) or np.any(rest <= 0.0):
                 raise InvalidParameterError("rest_lengths", rest_lengths,
                                             "must be two finite lengths > 0 (m)")
-            self._rest = rest.copy()
-            self._set_rest(self._rest)
+        # a substep replaces these attributes, but writes into _pv: keep a copy of it
+        saved = {k: self.__dict__[k] for k in _STEP_STATE}
+        saved["_pv"] = self._pv.copy()
+        try:
+            if rest is not None:
+                self._rest = rest.copy()
+                self._set_rest(self._rest)
+            n = self.substeps(dt)
+            for _ in range(n):
+                self._substep(dt / n)
+        except ParachuteError:
+            self.__dict__.update(saved)
+            raise
+        self._state = self._make_state()
+        return self._state
+
+    def substeps(self, dt: float) -> int:
+        """Number of staggered substeps for a step dt: the stiffest of the pitch mode under
+        the cord torques, sqrt(sum T_i |p_i| / I_O), and the cords' axial modes on cargo and
+        canopy, sqrt(2 k / m), resolved with omega dt <= substep_safety."""
+        o = self.options
+        if o.substep_safety is None:
+            return 1
+        pv, y = self._pv, self._y
+        cords = dyn.cord_forces(y, pv)
+        lever = (math.hypot(pv[dyn.P_B1X], pv[dyn.P_B1Y]) * cords[2]
+                 + math.hypot(pv[dyn.P_B2X], pv[dyn.P_B2Y]) * cords[3])
+        k2 = 2.0 * self.params.cord_stiffness
+        omega2 = max(lever / pv[dyn.P_INERTIA], k2 / self.params.cargo_mass,
+                     k2 / (pv[dyn.P_MROD] + pv[dyn.P_MAIR]))
+        return min(1000, max(1, math.ceil(dt * math.sqrt(omega2) / o.substep_safety)))
+
+    def _substep(self, dt: float):
         o = self.options
         # 1. rigid-body ODE
         y, h_next, _, status = dyn.integrate(self._y, self._pv, dt, self._h_hint, o.ode_rtol,
@@ -300,31 +338,25 @@ class Simulator:
         entries_old = self._pv[dyn.P_MAIR:dyn.P_B2Y + 1].copy()
         rates_old = self._pv[dyn.P_RATE:dyn.P_AERO_RATE].copy()
         entries = self._shape_entries(shape)
-        diff = np.append((entries - entries_old) / dt, kernels.deformation_angular_momentum(
-            shape.half1, shape.half2, previous.half1, previous.half2, self.params.rod_density,
-            dt))
+        diff = (entries - entries_old) / dt
         # rates at the next step's midpoint, extrapolated from the last two backward
         # differences (second order; the last difference alone would make the scheme first
         # order through the rate-dependent inertial terms)
         rates = _midpoint_rates(diff, self._last_diff, dt)
         predicted = entries_old + dt * rates_old
         kinetic = self._kinetic(y, predicted, shape.mass)
-        self._remap_velocities(y, shape.mass, (predicted, rates_old, self._spin),
-                               (entries, rates[:-1], rates[-1]))
+        self._remap_velocities(y, shape.mass, (predicted, rates_old), (entries, rates))
         y[11] += self._kinetic(y, entries, shape.mass) - kinetic
         if not math.isfinite(float(y.sum())):
             raise SimulationError(f"non-finite state after the shape update at "
                                   f"t={self._time + dt:.6g} s")
         self._last_diff = (diff, dt)
-        self._spin = rates[-1]
         self._y, self._h_hint, self._theta_rel, self._shape = y, h_next, theta, shape
         self._time += dt
-        self._set_shape_params(shape, rates[:-1])
+        self._set_shape_params(shape, rates)
         # 3. aerodynamics with the new geometry and velocities
         self._loads = self.aero.advance(dt, self._kinematics(shape, previous))
         self._set_loads(self._loads, dt)
-        self._state = self._make_state()
-        return self._state
 
     def _kinetic(self, y, entries, rod_mass):
         """Kinetic energy (J) of canopy, entrained air (relative to the wind) and cargo."""
@@ -337,15 +369,17 @@ class Simulator:
                      + 0.5 * self.params.cargo_mass * y[8:10] @ y[8:10])
 
     def _remap_velocities(self, y, rod_mass, old, new):
-        """Conserve the canopy's generalized momentum across the jump of its shape entries.
+        """Conserve the canopy's momentum across the jump of its shape entries.
 
-        ``old`` and ``new`` are (entries, rates, spin): the shape entries in pv order (air mass,
-        inertia, centre of mass, rod ends), their rates, and the angular momentum of the rod's
-        deformation motion. The momentum is p_V = (m_r + m_a) V + m_r (omega ez x c + dc/dt)
-        and p_psi = I omega + m_r c x V + spin. Captured air was at rest in the wind; released
-        air leaves with the canopy's velocity.
+        ``old`` and ``new`` are (entries, rates): the shape entries in pv order (air mass,
+        inertia, centre of mass, rod ends) and their rates. Conserved: the linear momentum
+        (m_r + m_a) V + m_r (omega ez x c + dc/dt) and the rigid angular momentum
+        I omega + m_r c x V. The angular momentum of the deformation motion itself is not
+        carried over (its transfer, explicit, destabilizes damped cords at small steps;
+        docs/model.md). Captured air was at rest in the wind; released air leaves with the
+        canopy's velocity.
         """
-        (e_old, r_old, s_old), (e_new, r_new, s_new) = old, new
+        (e_old, r_old), (e_new, r_new) = old, new
         w = self._wind
         v = y[5:7]
         om = y[7]
@@ -356,7 +390,7 @@ class Simulator:
         kept = min(e_old[0], e_new[0])
         lin = (mr * (v + om * np.array([-c_old[1], c_old[0]]) + rot @ r_old[2:4])
                + kept * (v - w) + e_new[0] * w - mr * (rot @ r_new[2:4]))
-        ang = e_old[1] * om + mr * (c_old[0] * v[1] - c_old[1] * v[0]) + s_old - s_new
+        ang = e_old[1] * om + mr * (c_old[0] * v[1] - c_old[1] * v[0])
         # solve [[mt, 0, -mr cy], [0, mt, mr cx], [-mr cy, mr cx, I]] (V, omega) = (lin, ang)
         mt = mr + e_new[0]
         a02, a12 = -mr * c_new[1], mr * c_new[0]

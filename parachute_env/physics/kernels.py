@@ -409,28 +409,3 @@ def hanging_half(theta0, alpha, d, b, w, pnode, ax, ay, k, h0, damping_force, rt
             diag, off = elastica_jacobian_tridiagonal(theta, d, b, fx, fy, w, pnode)
             return theta, t, STATUS_CONVERGED, it, min_pivot(diag, off)
     return theta, 0.0, STATUS_MAXITER, maxiter, 0.0
-
-
-@njit(cache=True)
-def deformation_angular_momentum(half1, half2, prev1, prev2, rho, dt):
-    """rho int b x db/dt dl (kg m^2/s) for nodes moving linearly from prev to half in dt.
-
-    The angular momentum about O of the rod's motion relative to the body frame; exact for
-    straight segments whose end points move at constant velocity.
-    """
-    h = 0.0
-    for k in range(2):
-        pts = half1 if k == 0 else half2
-        old = prev1 if k == 0 else prev2
-        for i in range(pts.shape[0] - 1):
-            ax, ay = pts[i, 0], pts[i, 1]
-            bx, by = pts[i + 1, 0], pts[i + 1, 1]
-            uax = (ax - old[i, 0]) / dt
-            uay = (ay - old[i, 1]) / dt
-            ubx = (bx - old[i + 1, 0]) / dt
-            uby = (by - old[i + 1, 1]) / dt
-            ds = np.hypot(bx - ax, by - ay)
-            h += rho * ds * ((ax * uay - ay * uax) / 3.0
-                             + (ax * uby - ay * ubx + bx * uay - by * uax) / 6.0
-                             + (bx * uby - by * ubx) / 3.0)
-    return h

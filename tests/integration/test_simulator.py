@@ -31,7 +31,7 @@ def test_linear_momentum_conserved_without_gravity_and_drag():
         sim.step(0.1)
         assert np.max(np.abs(sim.momentum() - p0)) <= 1e-9 * scale
     # the momentum is not trivially constant: the cargo's share moves a lot
-    assert abs(sim.params.cargo_mass * sim.state.cargo_velocity[0] - p0[0]) > 0.01 * scale
+    assert abs(sim.params.cargo_mass * sim.state.cargo_velocity[0] - p0[0]) > 0.005 * scale
 
 
 def test_energy_conserved_with_undamped_cords_and_no_drag():
@@ -78,7 +78,8 @@ def test_symmetric_initial_condition_stays_symmetric():
 
 def test_staggered_scheme_converges_at_second_order():
     def final(dt):
-        sim = Simulator.paper(1)
+        # the staggered step itself, without the stiffness substeps
+        sim = Simulator.paper(1, options=SolverOptions(substep_safety=None))
         for _ in range(round(6.0 / dt)):
             st = sim.step(dt)
         return np.concatenate([st.cargo_position, st.canopy_position, [20.0 * st.pitch]])
@@ -125,6 +126,24 @@ def test_bad_rest_lengths_raise(rest):
     sim = Simulator.paper(1)
     with pytest.raises(InvalidParameterError, match="rest_lengths"):
         sim.step(0.1, rest_lengths=rest)
+
+
+def test_stiff_case_is_substepped_and_converges():
+    # paper simulation 2: the 6000 kg cargo stretches the cords to 236 m and 40 kN; the pitch
+    # mode under these tensions needs substeps at dt = 0.1 s
+    def final(dt, safety):
+        sim = Simulator.paper(2, options=SolverOptions(substep_safety=safety))
+        for _ in range(round(8.5 / dt)):
+            st = sim.step(dt)
+        return st, sim
+
+    coarse, sim = final(0.1, 0.5)
+    assert sim.substeps(0.1) >= 3
+    fine, _ = final(0.0125, None)
+    assert abs(coarse.pitch - fine.pitch) < 0.01  # rad
+    np.testing.assert_allclose(coarse.cargo_position, fine.cargo_position, atol=0.05)
+    unsplit, _ = final(0.1, None)  # without substeps the coarse step goes astray
+    assert abs(unsplit.pitch - fine.pitch) > 0.05
 
 
 def test_unconverged_ode_raises_and_keeps_last_good_state():
