@@ -116,13 +116,16 @@ class Simulator:
         Initial condition; the cargo position is relative to O. Default: the paper's
         simulation 1.
     aero : str or Aerodynamics
-        ``"lumped"`` (Eq. 17) or a model instance.
+        ``"lumped"`` (Eq. 17) or a model instance (the vortex coupling is pending).
     options : SolverOptions, optional
         Tolerances of the ODE and the shape iteration.
+    aero_options : dict, optional
+        Keyword arguments of the aerodynamic model's constructor.
     """
 
     def __init__(self, params: ParachuteParams, initial_state: InitialState | None = None,
-                 aero: str | Aerodynamics = "lumped", options: SolverOptions | None = None):
+                 aero: str | Aerodynamics = "lumped", options: SolverOptions | None = None,
+                 aero_options: dict | None = None):
         if not isinstance(params, ParachuteParams):
             raise InvalidParameterError("params", params, "must be a ParachuteParams")
         self.params = params
@@ -131,7 +134,7 @@ class Simulator:
             raise InvalidParameterError("initial_state", initial_state,
                                         "must be an InitialState")
         self.options = options if options is not None else SolverOptions()
-        self.aero = make_aero(aero, params)
+        self.aero = make_aero(aero, params, **(aero_options or {}))
         p = params
         self._seg = p.half_length / (p.nodes_per_half - 1)
         self._weight = p.rod_density * p.gravity
@@ -141,13 +144,15 @@ class Simulator:
 
     @classmethod
     def paper(cls, simulation: int = 1, aero: str | Aerodynamics = "lumped",
-              options: SolverOptions | None = None, **overrides) -> Simulator:
+              options: SolverOptions | None = None, aero_options: dict | None = None,
+              **overrides) -> Simulator:
         """The paper's simulation 1 or 2 (Sec. V). Overrides may name ParachuteParams or
         InitialState fields (``pitch=0.1``, ``cargo_mass=800``, ...)."""
         state_kw = {k: v for k, v in overrides.items() if k in _STATE_FIELDS}
         param_kw = {k: v for k, v in overrides.items() if k not in _STATE_FIELDS}
         return cls(paper_params(simulation, **param_kw),
-                   paper_initial_state(simulation, **state_kw), aero=aero, options=options)
+                   paper_initial_state(simulation, **state_kw), aero=aero, options=options,
+                   aero_options=aero_options)
 
     # ------------------------------------------------------------------ set-up
     def reset(self) -> SimState:
@@ -193,10 +198,12 @@ class Simulator:
         self._pv[dyn.P_H02] = rest[1]
 
     def _shape_entries(self, shape: CanopyShape) -> np.ndarray:
-        """pv entries P_MAIR..P_B2Y of a shape: air mass, inertia, centre of mass, rod ends."""
-        return np.array([self.params.air_density * max(shape.volume, 0.0), shape.inertia,
-                         shape.com[0], shape.com[1], shape.half1[-1, 0], shape.half1[-1, 1],
-                         shape.half2[-1, 0], shape.half2[-1, 1]])
+        """pv entries P_MAIR..P_B2Y of a shape: air mass, inertia (rod and air), centre of
+        mass, rod ends."""
+        air, air_inertia = self.aero.added_mass(shape)
+        return np.array([air, shape.inertia + air_inertia, shape.com[0], shape.com[1],
+                         shape.half1[-1, 0], shape.half1[-1, 1], shape.half2[-1, 0],
+                         shape.half2[-1, 1]])
 
     def _set_shape_params(self, shape: CanopyShape, rates=None):
         self._pv[dyn.P_MROD] = shape.mass
@@ -207,15 +214,17 @@ class Simulator:
         """Load the aerodynamic products into pv; for a model with smooth loads, also their
         rates at the next step's midpoint, so that the ODE extrapolates them through the step."""
         new = np.array([loads.drag_area, loads.lift_area, loads.moment_volume])
-        if not math.isfinite(float(new.sum())):
-            raise SimulationError(f"aerodynamic model returned non-finite loads {new}")
+        frozen = np.array([loads.force[0], loads.force[1], loads.moment])
+        if not math.isfinite(float(new.sum() + frozen.sum())):
+            raise SimulationError(f"aerodynamic model returned non-finite loads {new}, {frozen}")
+        self._pv[dyn.P_FX:dyn.P_MZ + 1] = frozen
         rates = np.zeros(3)
         if dt is not None and self.aero.smooth:
             diff = (new - self._pv[dyn.P_CDA:dyn.P_CMAC + 1]) / dt
             rates = _midpoint_rates(diff, self._last_aero_diff, dt)
             self._last_aero_diff = (diff, dt)
         self._pv[dyn.P_CDA:dyn.P_CMAC + 1] = new
-        self._pv[dyn.P_AERO_RATE:] = rates
+        self._pv[dyn.P_AERO_RATE:dyn.P_AERO_RATE + 3] = rates
 
     def _kinematics(self, shape: CanopyShape, previous: CanopyShape | None = None) -> Kinematics:
         y = self._y

@@ -77,7 +77,7 @@ def two_body_rhs_numpy(y, pv, tau=0.0):
     from parachute_env.physics import dynamics as dyn
 
     rates = pv[dyn.P_RATE:dyn.P_AERO_RATE]
-    arates = pv[dyn.P_AERO_RATE:]
+    arates = pv[dyn.P_AERO_RATE:dyn.P_FX]
     ent = pv[dyn.P_MAIR:dyn.P_B2Y + 1] + tau * rates
     ma, inertia, bcm, b1, b2 = ent[0], ent[1], ent[2:4], ent[4:6], ent[6:8]
     mdot = rates[0]
@@ -110,8 +110,8 @@ def two_body_rhs_numpy(y, pv, tau=0.0):
     u = wind - v
     q = 0.5 * pv[dyn.P_RHOA] * np.linalg.norm(u)
     cda, cla, cmac = pv[[dyn.P_CDA, dyn.P_CLA, dyn.P_CMAC]] + tau * arates
-    f = f + q * (cda * u + cla * np.array([-u[1], u[0]]))
-    m = m + q * np.linalg.norm(u) * cmac
+    f = f + q * (cda * u + cla * np.array([-u[1], u[0]])) + pv[[dyn.P_FX, dyn.P_FY]]
+    m = m + q * np.linalg.norm(u) * cmac + pv[dyn.P_MZ]
     mt = mr + ma
     mass = np.array([[mt, 0, -mr * c[1]], [0, mt, mr * c[0]], [-mr * c[1], mr * c[0], inertia]])
     ez_cdot = np.array([-cdot[1], cdot[0]])

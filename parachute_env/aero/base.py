@@ -81,6 +81,10 @@ class AeroLoads:
         3D C_L.
     projected_area : float
         A_h, m^2.
+    force : ndarray (2,)
+        A force (N, inertial axes) at O held constant through the step, added to the above.
+    moment : float
+        A moment about O (N m) held constant through the step.
     normal_load : tuple of two ndarrays or None
         Pressure load per node of half 1 and half 2, N/m, each positive along the left normal
         of its half as traversed from O (Eq. 29). None: no load on the rod.
@@ -94,6 +98,8 @@ class AeroLoads:
     drag_coefficient: float = 0.0
     lift_coefficient: float = 0.0
     projected_area: float = 0.0
+    force: np.ndarray = field(default_factory=lambda: np.zeros(2))
+    moment: float = 0.0
     normal_load: tuple[np.ndarray, np.ndarray] | None = None
     extras: dict = field(default_factory=dict)
 
@@ -105,6 +111,11 @@ class Aerodynamics(ABC):
     #: True if the loads vary smoothly in time: the simulator then extrapolates them linearly
     #: through each ODE step (second order in dt). False: they are frozen during a step.
     smooth = False
+
+    def added_mass(self, shape: CanopyShape) -> tuple[float, float]:
+        """Air carried with the canopy: (mass on the translation, kg; moment of inertia about
+        O, kg m^2). Default: the entrained air rho_A V(t) of the paper, no rotation."""
+        return self.params.air_density * max(shape.volume, 0.0), 0.0
 
     @abstractmethod
     def reset(self, kinematics: Kinematics) -> AeroLoads:

@@ -41,7 +41,9 @@ P_RHOA, P_CDA, P_CLA, P_CMAC, P_WINDX, P_WINDY = 15, 16, 17, 18, 19, 20
 P_RATE = 21
 # rates (per second) of the aerodynamic products P_CDA, P_CLA, P_CMAC (zero: frozen loads)
 P_AERO_RATE = 29
-N_PARAMS = 32
+# a frozen aerodynamic force (N, inertial axes) and moment about O (N m), added to the above
+P_FX, P_FY, P_MZ = 32, 33, 34
+N_PARAMS = 35
 # state: 10 mechanical entries, then the accumulated work (J) of the aerodynamic loads, of the
 # mass-matrix change (entrained air and rod mass redistribution) and of the cords' damping
 N_STATE = 13
@@ -104,7 +106,8 @@ def rhs(y, pv, tau=0.0):
 
     The shape-dependent entries of pv (entrained air mass, inertia, centre of mass, rod ends)
     move linearly in tau at their rates pv[P_RATE:P_AERO_RATE], the aerodynamic products at
-    pv[P_AERO_RATE:] (zero for a model whose loads are frozen in a step). The equations are
+    pv[P_AERO_RATE:P_FX] (zero for a model whose loads are frozen in a step), plus a frozen
+    force and moment pv[P_FX:P_MZ + 1]. The equations are
     Lagrange's for the
     rod's kinetic energy with its deformation velocity kept to first order (docs/model.md),
     which keeps them Galilean invariant: a Coriolis force -2 m_r omega e_z x dc/dt and a
@@ -170,6 +173,12 @@ def rhs(y, pv, tau=0.0):
     else:
         faero_x = 0.0
         faero_y = 0.0
+    faero_x += pv[P_FX]
+    faero_y += pv[P_FY]
+    maero += pv[P_MZ]
+    fx += pv[P_FX]
+    fy += pv[P_FY]
+    mo += pv[P_MZ]
     # Lagrange's equations with the shape moving at its rates (first order in them):
     # translation  mt a + mr alpha ez x c = F + mr omega^2 c - 2 mr omega ez x cdot - capture (V-w)
     # rotation     I alpha + mr c x a = M - Idot omega

@@ -173,3 +173,39 @@ def test_reset_reproduces_trajectory_bit_for_bit():
     sim.reset()
     b = [sim.step(0.1).cargo_position for _ in range(50)]
     np.testing.assert_array_equal(np.array(a), np.array(b))
+
+
+def test_custom_aerodynamic_model_plugs_in_through_the_interface():
+    # a model that holds the whole system up with a constant force: the total momentum stays
+    # constant although gravity acts (a check of AeroLoads.force and added_mass)
+    from parachute_env.aero import Aerodynamics, AeroLoads
+
+    class Hover(Aerodynamics):
+        name = "hover"
+
+        def __init__(self, params):
+            self.params = params
+
+        def added_mass(self, shape):
+            return 0.0, 0.0
+
+        def _loads(self):
+            p = self.params
+            return AeroLoads(drag_area=0.0,
+                             force=np.array([0.0, (p.cargo_mass + p.rod_mass) * p.gravity]))
+
+        def reset(self, kinematics):
+            return self._loads()
+
+        def advance(self, dt, kinematics):
+            return self._loads()
+
+    from parachute_env import paper_initial_state, paper_params
+
+    params = paper_params(1)
+    sim = Simulator(params, paper_initial_state(1), aero=Hover(params))
+    p0 = sim.momentum()
+    for _ in range(200):
+        sim.step(0.1)
+    np.testing.assert_allclose(sim.momentum(), p0, atol=1e-9 * params.cargo_mass)
+    assert sim.energy()["work_aero"] != 0.0

@@ -110,7 +110,8 @@ def test_two_body_rhs_matches_numpy_mass_matrix_solve(seed):
     pv[dyn.P_RATE:dyn.P_AERO_RATE] = rng.standard_normal(8) * [400, 50, 0.3, 0.3, 0.2, 0.2,
                                                                 0.2, 0.2]
     pv[dyn.P_RATE] = (-1) ** seed * 300.0
-    pv[dyn.P_AERO_RATE:] = rng.standard_normal(3) * [100.0, 10.0, 50.0]
+    pv[dyn.P_AERO_RATE:dyn.P_FX] = rng.standard_normal(3) * [100.0, 10.0, 50.0]
+    pv[dyn.P_FX:dyn.P_MZ + 1] = rng.standard_normal(3) * [500.0, 300.0, 2000.0]
     for tau in (0.0, 0.07):
         np.testing.assert_allclose(dyn.rhs(y, pv, tau)[:10], two_body_rhs_numpy(y, pv, tau),
                                    rtol=1e-10, atol=1e-12)
