@@ -3,8 +3,9 @@
 Run:  python benchmarks/bench_env.py [--episodes 5] [--json]
 
 Prints the steps per second of ``env.step`` with random actions on one core, averaged over
-whole 30 s episodes (300 steps), for each available aerodynamic mode. The vortex modes
-(fast, paper) are not available yet; the script says so.
+whole 30 s episodes (300 steps), for each available aerodynamic mode: the best of three
+repeats, as the machine's timings vary from run to run. The vortex modes (fast, paper) are
+not available yet; the script says so.
 """
 
 from __future__ import annotations
@@ -47,7 +48,8 @@ def main():
           f"Python {platform.python_version()}")
     rates = {}
     for scenario in ("paper1", "random"):
-        rate = steps_per_second(args.episodes, scenario=scenario, aero="lumped")
+        rate = max(steps_per_second(args.episodes, scenario=scenario, aero="lumped")
+                   for _ in range(3))
         rates[f"lumped/{scenario}"] = rate
         print(f"lumped, {scenario:7s}: {rate:8.0f} steps/s")
     print("vortex/fast, vortex/paper: not available yet (the vortex coupling is pending)")
