@@ -35,8 +35,8 @@ OBSERVATION_BOUNDS = (
 
 DEFAULT_REWARD_WEIGHTS = {"pitch": 1.0, "pitch_rate": 0.5, "swing": 1.0, "swing_rate": 0.5,
                           "effort": 0.1}
-# angles and rates are measured in these units in the reward: 0.1 rad, 0.2 rad/s
-_REWARD_SCALES = {"pitch": 0.1, "pitch_rate": 0.2, "swing": 0.1, "swing_rate": 0.2}
+# angles and rates are measured in these units in the reward: 0.2 rad, 0.4 rad/s
+_REWARD_SCALES = {"pitch": 0.2, "pitch_rate": 0.4, "swing": 0.2, "swing_rate": 0.4}
 
 
 def swing_angle(state: SimState) -> tuple[float, float]:
@@ -90,10 +90,11 @@ class ParachuteDescentEnv(gym.Env):
 
     ## Rewards
 
-    r = -(w_p (psi/0.1)^2 + w_pr (psi'/0.2)^2 + w_s (swing/0.1)^2 + w_sr (swing'/0.2)^2
-    + w_e |a|^2), angles in rad and rates in rad/s: a step with a 3 deg pitch and a 3 deg
-    swing earns about -0.5, and paper simulation 1 under random actions averages about -1 a
-    step. Default weights
+    r = -(w_p (psi/0.2)^2 + w_pr (psi'/0.4)^2 + w_s (swing/0.2)^2 + w_sr (swing'/0.4)^2
+    + w_e |a|^2), angles in rad and rates in rad/s: a step with a 6 deg pitch and a 6 deg
+    swing (and no rates or action) earns -0.55; the random scenario with the risers held
+    averages -0.3 to -1.1 a step, paper simulation 1 -0.03, simulation 2 -3.7. Default
+    weights
     ``{"pitch": 1, "pitch_rate": 0.5, "swing": 1, "swing_rate": 0.5, "effort": 0.1}``. Each
     term is in ``info`` as ``reward_<name>``. A physical failure ends the episode with the
     reward ``-failure_penalty`` (default 10).
@@ -112,7 +113,8 @@ class ParachuteDescentEnv(gym.Env):
     - ``terminated`` on a physical failure, with the reason in ``info["failure"]``: a solver
       failure or non-finite state (the simulator keeps its last good state, so the returned
       observation stays finite), a cord stretched beyond (1 + cord_strain_limit) times its rest
-      length (default limit 6), or an inverted canopy (|psi| > pi/2 or a cup volume below 0).
+      length (default limit 10: the paper's simulation 2 stretches its cords 6.4 times their
+      rest length), or an inverted canopy (|psi| > pi/2 or a cup volume below 0).
     - ``truncated`` at ``episode_seconds`` (default 30 s): 300 steps at control_dt = 0.1 s,
       which is also the registered ``max_episode_steps``.
 
@@ -120,7 +122,7 @@ class ParachuteDescentEnv(gym.Env):
 
     ``gymnasium.make("ParachuteDescent-v0", scenario="paper1", aero="lumped",
     fidelity="fast", control_dt=0.1, episode_seconds=30.0, reward_weights=None,
-    actuator_stroke=0.1, actuator_rate=1.0, cord_strain_limit=6.0, failure_penalty=10.0,
+    actuator_stroke=0.1, actuator_rate=1.0, cord_strain_limit=10.0, failure_penalty=10.0,
     render_mode=None)``
 
     - ``aero``: "lumped" (C_D = 1.5, Eq. 17). "vortex" (the vortex method, Sec. IV) is not
@@ -139,7 +141,7 @@ class ParachuteDescentEnv(gym.Env):
     def __init__(self, scenario: str = "paper1", aero: str = "lumped", fidelity: str = "fast",
                  control_dt: float = 0.1, episode_seconds: float = 30.0,
                  reward_weights: dict | None = None, actuator_stroke: float = 0.1,
-                 actuator_rate: float = 1.0, cord_strain_limit: float = 6.0,
+                 actuator_rate: float = 1.0, cord_strain_limit: float = 10.0,
                  failure_penalty: float = 10.0, render_mode: str | None = None):
         if scenario not in SCENARIOS:
             raise InvalidParameterError("scenario", scenario, f"must be one of {SCENARIOS}")
