@@ -1,7 +1,7 @@
 """Train the SB3 PPO baseline on ParachuteDescent-v0.
 
-Not yet implemented: the Gymnasium environment and the PPO baseline come in later work (see
-the README's status table). Until then this script says so and exits with status 2.
+Not yet implemented: the PPO baseline comes in later work (issue 6; see
+the README's status table). Until then this script says so and exits with an error.
 """
 
 import sys
