@@ -1,0 +1,120 @@
+"""Evaluate controllers on ParachuteDescent-v0 over seeded episodes.
+
+Run:  python -m agents.evaluate [--episodes 20] [--scenarios paper1 paper2 random]
+                                [--out runs/evaluation] [--seed0 10000]
+
+Writes ``evaluation.md`` and ``evaluation.csv`` (one row per controller and scenario: mean
+return, RMS pitch, RMS swing, peak |pitch| after 10 s, actuator travel, failures) and
+``traces.png`` (pitch and swing against time for one seed) into the output folder. The
+seeds start at ``--seed0``, away from those used to tune the PD gains.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import os
+
+import numpy as np
+
+from parachute_env.envs import ParachuteDescentEnv
+
+from .controllers import PassiveController, PDController
+
+__all__ = ["COLUMNS", "evaluate", "run_episode"]
+
+COLUMNS = ("controller", "scenario", "episodes", "mean_return", "rms_pitch_deg",
+           "rms_swing_deg", "peak_pitch_after_10s_deg", "actuator_travel_m", "failures")
+
+
+def run_episode(policy, scenario: str, seed: int, env_kwargs=None) -> dict:
+    """One episode; returns its return, traces (time, pitch, swing, rad) and travel (m)."""
+    env = ParachuteDescentEnv(scenario=scenario, **(env_kwargs or {}))
+    obs, info = env.reset(seed=seed)
+    total, times, pitch, swing = 0.0, [], [], []
+    rest = info["rest_lengths"]
+    travel = 0.0
+    failed = False
+    while True:
+        action, _ = policy.predict(obs, deterministic=True)
+        obs, reward, terminated, truncated, info = env.step(action)
+        total += reward
+        times.append(info["time"])
+        pitch.append(info["pitch"])
+        swing.append(info["swing"])
+        travel += float(np.abs(info["rest_lengths"] - rest).sum())
+        rest = info["rest_lengths"]
+        if terminated or truncated:
+            failed = bool(terminated)
+            break
+    return {"return": total, "time": np.array(times), "pitch": np.array(pitch),
+            "swing": np.array(swing), "travel": travel, "failed": failed}
+
+
+def evaluate(policy, scenario: str, episodes: int, seed0: int = 10_000,
+             env_kwargs=None) -> dict:
+    """Metrics over ``episodes`` seeded episodes (angles in degrees, travel in m)."""
+    runs = [run_episode(policy, scenario, seed0 + k, env_kwargs) for k in range(episodes)]
+    pitch = np.concatenate([r["pitch"] for r in runs])
+    swing = np.concatenate([r["swing"] for r in runs])
+    late = [np.abs(r["pitch"][r["time"] > 10.0]) for r in runs]
+    peak = max((float(x.max()) for x in late if x.size), default=float("nan"))
+    return {"episodes": episodes, "mean_return": float(np.mean([r["return"] for r in runs])),
+            "rms_pitch_deg": float(np.degrees(np.sqrt(np.mean(pitch**2)))),
+            "rms_swing_deg": float(np.degrees(np.sqrt(np.mean(swing**2)))),
+            "peak_pitch_after_10s_deg": float(np.degrees(peak)),
+            "actuator_travel_m": float(np.mean([r["travel"] for r in runs])),
+            "failures": int(sum(r["failed"] for r in runs))}
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(prog="python -m agents.evaluate", description=__doc__)
+    parser.add_argument("--episodes", type=int, default=20)
+    parser.add_argument("--scenarios", nargs="+", default=["paper1", "paper2", "random"])
+    parser.add_argument("--out", default=os.path.join("runs", "evaluation"))
+    parser.add_argument("--seed0", type=int, default=10_000)
+    args = parser.parse_args(argv)
+    os.makedirs(args.out, exist_ok=True)
+    policies = {"passive": PassiveController(), "PD": PDController()}
+    rows = []
+    for scenario in args.scenarios:
+        for name, policy in policies.items():
+            row = {"controller": name, "scenario": scenario,
+                   **evaluate(policy, scenario, args.episodes, args.seed0)}
+            rows.append(row)
+            print(" | ".join(f"{row[c]:.3f}" if isinstance(row[c], float) else str(row[c])
+                             for c in COLUMNS), flush=True)
+    with open(os.path.join(args.out, "evaluation.csv"), "w", newline="") as f:
+        writer = csv.DictWriter(f, fieldnames=COLUMNS)
+        writer.writeheader()
+        writer.writerows(rows)
+    with open(os.path.join(args.out, "evaluation.md"), "w") as f:
+        f.write("| " + " | ".join(COLUMNS) + " |\n|" + "---|" * len(COLUMNS) + "\n")
+        for row in rows:
+            f.write("| " + " | ".join(f"{row[c]:.3f}" if isinstance(row[c], float)
+                                      else str(row[c]) for c in COLUMNS) + " |\n")
+    _traces(policies, args.scenarios[-1], args.seed0, os.path.join(args.out, "traces.png"))
+    print(f"wrote {args.out}/evaluation.md, evaluation.csv, traces.png")
+
+
+def _traces(policies, scenario, seed, path):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(2, 1, figsize=(7, 4.5), sharex=True)
+    for name, policy in policies.items():
+        run = run_episode(policy, scenario, seed)
+        axes[0].plot(run["time"], np.degrees(run["pitch"]), label=name)
+        axes[1].plot(run["time"], np.degrees(run["swing"]), label=name)
+    axes[0].set(ylabel="pitch (deg)", title=f"{scenario}, seed {seed}")
+    axes[1].set(ylabel="swing (deg)", xlabel="t (s)")
+    axes[0].legend()
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,40 @@
+"""Controllers and the evaluation harness (tiny runs)."""
+
+import numpy as np
+import pytest
+
+from agents.controllers import PassiveController, PDController
+from agents.evaluate import COLUMNS, evaluate, main, run_episode
+
+
+def test_predict_interface_single_and_batch():
+    pd = PDController()
+    obs = np.zeros(12, dtype=np.float32)
+    obs[0] = 0.1
+    action, state = pd.predict(obs, deterministic=True)
+    assert action.shape == (2,) and action.dtype == np.float32 and state is None
+    assert action[0] == pytest.approx(-action[1])
+    batch, _ = pd.predict(np.stack([obs, -obs]))
+    assert batch.shape == (2, 2)
+    np.testing.assert_allclose(batch[0], -batch[1])
+    assert np.all(PassiveController().predict(obs)[0] == 0)
+    assert np.all(np.abs(PDController((1e3, 0, 0, 0)).predict(obs)[0]) <= 1.0)
+
+
+def test_pd_damps_pitch_and_swing_against_passive_on_random_scenario():
+    # evaluation seeds differ from the tuning seeds (1000-1007)
+    def measure(policy):
+        m = evaluate(policy, "random", episodes=3, seed0=20_000)
+        return m["rms_pitch_deg"] + m["rms_swing_deg"]
+
+    assert measure(PDController()) < 0.8 * measure(PassiveController())
+
+
+def test_evaluation_harness_writes_table_and_plot(tmp_path):
+    run = run_episode(PassiveController(), "paper1", 0, {"episode_seconds": 2.0})
+    assert run["time"].size == 20 and not run["failed"]
+    main(["--episodes", "1", "--scenarios", "paper1", "--out", str(tmp_path)])
+    table = (tmp_path / "evaluation.md").read_text().splitlines()
+    assert table[0] == "| " + " | ".join(COLUMNS) + " |"
+    assert len(table) == 2 + 2  # header, rule, passive, PD
+    assert (tmp_path / "evaluation.csv").exists() and (tmp_path / "traces.png").exists()
