@@ -1,12 +1,13 @@
 """Evaluate controllers on ParachuteDescent-v0 over seeded episodes.
 
 Run:  python -m agents.evaluate [--episodes 20] [--scenarios paper1 paper2 random]
-                                [--out runs/evaluation] [--seed0 10000]
+                                [--out runs/evaluation] [--seed0 20000] [--policy RUN_DIR]
 
 Writes ``evaluation.md`` and ``evaluation.csv`` (one row per controller and scenario: mean
 return, RMS pitch, RMS swing, peak |pitch| after 10 s, actuator travel, failures) and
 ``traces.png`` (pitch and swing against time for one seed) into the output folder. The
-seeds start at ``--seed0``, away from those used to tune the PD gains.
+seeds start at ``--seed0`` (20000), away from those used to tune the PD gains (1000-1007),
+to train PPO (0, 1) and to select its checkpoints (10000 on).
 """
 
 from __future__ import annotations
@@ -51,7 +52,7 @@ def run_episode(policy, scenario: str, seed: int, env_kwargs=None) -> dict:
             "swing": np.array(swing), "travel": travel, "failed": failed}
 
 
-def evaluate(policy, scenario: str, episodes: int, seed0: int = 10_000,
+def evaluate(policy, scenario: str, episodes: int, seed0: int = 20_000,
              env_kwargs=None) -> dict:
     """Metrics over ``episodes`` seeded episodes (angles in degrees, travel in m)."""
     runs = [run_episode(policy, scenario, seed0 + k, env_kwargs) for k in range(episodes)]
@@ -72,10 +73,16 @@ def main(argv=None):
     parser.add_argument("--episodes", type=int, default=20)
     parser.add_argument("--scenarios", nargs="+", default=["paper1", "paper2", "random"])
     parser.add_argument("--out", default=os.path.join("runs", "evaluation"))
-    parser.add_argument("--seed0", type=int, default=10_000)
+    parser.add_argument("--seed0", type=int, default=20_000)
+    parser.add_argument("--policy", default=None,
+                        help="a PPO run folder (model.zip, vecnormalize.pkl) to compare too")
     args = parser.parse_args(argv)
     os.makedirs(args.out, exist_ok=True)
     policies = {"passive": PassiveController(), "PD": PDController()}
+    if args.policy is not None:
+        from .ppo import PPOPolicy
+
+        policies["PPO"] = PPOPolicy(args.policy)
     rows = []
     for scenario in args.scenarios:
         for name, policy in policies.items():

@@ -1,0 +1,143 @@
+"""Build and train the SB3 PPO baseline from ``agents/hyperparams/ppo.yml``.
+
+The usual wrappers: Monitor (per env), SubprocVecEnv (DummyVecEnv for one env), VecNormalize
+(observations and rewards), EvalCallback on seeds apart from training, checkpoints. A run
+folder keeps the resolved config, the seed, the command line, the VecNormalize statistics and
+the model.
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+
+import yaml
+
+from parachute_env import ENV_ID
+
+__all__ = ["build", "load_hyperparams", "make_env_fn", "train"]
+
+HYPERPARAMS = os.path.join(os.path.dirname(__file__), "hyperparams", "ppo.yml")
+
+
+def load_hyperparams(env_id: str = ENV_ID, path: str = HYPERPARAMS, **overrides) -> dict:
+    """The YAML entry for ``env_id``, with overrides (``env_kwargs`` merged)."""
+    with open(path) as f:
+        config = dict(yaml.safe_load(f)[env_id])
+    env_kwargs = dict(config.get("env_kwargs") or {})
+    env_kwargs.update(overrides.pop("env_kwargs", None) or {})
+    config.update({k: v for k, v in overrides.items() if v is not None})
+    config["env_kwargs"] = env_kwargs
+    return config
+
+
+def make_env_fn(env_kwargs: dict, seed: int, monitor_dir: str | None = None):
+    """A picklable factory of a Monitor-wrapped env seeded with ``seed``."""
+
+    def _make():
+        import gymnasium as gym
+        from stable_baselines3.common.monitor import Monitor
+
+        import parachute_env  # noqa: F401  (registers the env)
+
+        env = gym.make(ENV_ID, **env_kwargs)
+        env.reset(seed=seed)
+        return Monitor(env, None if monitor_dir is None else os.path.join(monitor_dir,
+                                                                          str(seed)))
+
+    return _make
+
+
+def build(config: dict, seed: int, run_dir: str):
+    """(model, training VecEnv, evaluation VecEnv) for a config and a seed."""
+    from stable_baselines3 import PPO
+    from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecNormalize
+
+    n_envs = int(config["n_envs"])
+    monitor = os.path.join(run_dir, "monitor")
+    os.makedirs(monitor, exist_ok=True)
+    fns = [make_env_fn(config["env_kwargs"], seed + i, monitor) for i in range(n_envs)]
+    venv = SubprocVecEnv(fns) if n_envs > 1 else DummyVecEnv(fns)
+    eval_env = DummyVecEnv([make_env_fn(config["env_kwargs"], seed + 10_000)])
+    if config.get("normalize", False):
+        venv = VecNormalize(venv, norm_obs=True, norm_reward=True)
+        eval_env = VecNormalize(eval_env, norm_obs=True, norm_reward=False, training=False)
+    keys = ("n_steps", "batch_size", "n_epochs", "gamma", "gae_lambda", "learning_rate",
+            "clip_range", "ent_coef")
+    kwargs = {k: config[k] for k in keys if k in config}
+    tensorboard = None
+    try:
+        import tensorboard as _  # noqa: F401
+
+        tensorboard = os.path.join(run_dir, "tensorboard")
+    except ImportError:
+        pass
+    model = PPO(config.get("policy", "MlpPolicy"), venv, seed=seed, verbose=0,
+                policy_kwargs=config.get("policy_kwargs"), tensorboard_log=tensorboard,
+                device="cpu", **kwargs)
+    return model, venv, eval_env
+
+
+def train(config: dict, seed: int, run_dir: str, progress_bar: bool = True):
+    """Train, saving config, command line, checkpoints, the best and final models and the
+    VecNormalize statistics into ``run_dir``. Returns the model."""
+    from stable_baselines3.common.callbacks import CheckpointCallback, EvalCallback
+    from stable_baselines3.common.vec_env import VecNormalize
+
+    os.makedirs(run_dir, exist_ok=True)
+    with open(os.path.join(run_dir, "config.yml"), "w") as f:
+        command = " ".join(["python", *sys.argv])
+        yaml.safe_dump({"env_id": ENV_ID, "seed": seed, "command": command, **config}, f,
+                       sort_keys=False)
+    model, venv, eval_env = build(config, seed, run_dir)
+
+    class SyncNormalization(EvalCallback):
+        def _on_step(self) -> bool:
+            if isinstance(venv, VecNormalize):
+                eval_env.obs_rms = venv.obs_rms
+            return super()._on_step()
+
+    n_envs = int(config["n_envs"])
+    callbacks = [
+        SyncNormalization(eval_env, n_eval_episodes=3, eval_freq=max(20_000 // n_envs, 1),
+                          best_model_save_path=os.path.join(run_dir, "best"),
+                          log_path=os.path.join(run_dir, "eval"), deterministic=True),
+        CheckpointCallback(save_freq=max(100_000 // n_envs, 1),
+                           save_path=os.path.join(run_dir, "checkpoints"), name_prefix="ppo"),
+    ]
+    model.learn(total_timesteps=int(config["n_timesteps"]), callback=callbacks,
+                progress_bar=progress_bar)
+    model.save(os.path.join(run_dir, "model.zip"))
+    if isinstance(venv, VecNormalize):
+        venv.save(os.path.join(run_dir, "vecnormalize.pkl"))
+    venv.close()
+    eval_env.close()
+    return model
+
+
+class PPOPolicy:
+    """A trained run folder (``model.zip`` and ``vecnormalize.pkl``) with SB3's ``predict``,
+    normalizing observations with the saved statistics."""
+
+    def __init__(self, path: str):
+        import pickle
+
+        from stable_baselines3 import PPO
+
+        self.model = PPO.load(os.path.join(path, "model.zip"), device="cpu")
+        self.norm = None
+        stats = os.path.join(path, "vecnormalize.pkl")
+        if os.path.exists(stats):
+            with open(stats, "rb") as f:
+                self.norm = pickle.load(f)
+
+    def predict(self, observation, state=None, episode_start=None, deterministic=True):
+        import numpy as np
+
+        obs = np.asarray(observation, dtype=np.float32)
+        if self.norm is not None:
+            rms = self.norm.obs_rms
+            obs = np.clip((obs - rms.mean) / np.sqrt(rms.var + self.norm.epsilon),
+                          -self.norm.clip_obs, self.norm.clip_obs).astype(np.float32)
+        action, _ = self.model.predict(obs, deterministic=deterministic)
+        return action, None

@@ -1,0 +1,56 @@
+"""The PPO baseline: hyperparameters, a smoke training run (slow), the shipped policy."""
+
+import os
+
+import numpy as np
+import pytest
+import yaml
+
+pytest.importorskip("stable_baselines3")
+
+from agents.ppo import PPOPolicy, load_hyperparams, train
+from parachute_env.envs import ParachuteDescentEnv
+
+PRETRAINED = os.path.join(os.path.dirname(__file__), "..", "..", "agents", "pretrained",
+                          "ppo_parachute")
+
+
+def test_hyperparams_keyed_by_env_id_with_overrides():
+    config = load_hyperparams(n_timesteps=100, env_kwargs={"actuator_rate": 0.5})
+    assert config["n_timesteps"] == 100
+    assert config["env_kwargs"]["actuator_rate"] == 0.5
+    assert config["env_kwargs"]["scenario"] == "random"  # kept from the YAML
+    for key in ("normalize", "n_envs", "n_timesteps", "env_kwargs"):
+        assert key in config
+
+
+@pytest.mark.slow
+def test_smoke_training_run_writes_the_run_folder(tmp_path):
+    config = load_hyperparams(n_timesteps=512, n_envs=1, n_steps=128, batch_size=64,
+                              n_epochs=1)
+    train(config, seed=3, run_dir=str(tmp_path), progress_bar=False)
+    for name in ("model.zip", "vecnormalize.pkl", "config.yml"):
+        assert (tmp_path / name).exists()
+    saved = yaml.safe_load((tmp_path / "config.yml").read_text())
+    assert saved["seed"] == 3 and saved["env_id"] == "ParachuteDescent-v0"
+    assert "command" in saved and saved["n_timesteps"] == 512
+    policy = PPOPolicy(str(tmp_path))
+    env = ParachuteDescentEnv()
+    obs, _ = env.reset(seed=0)
+    action, _ = policy.predict(obs)
+    assert env.action_space.contains(np.asarray(action, dtype=np.float32))
+
+
+@pytest.mark.skipif(not os.path.exists(os.path.join(PRETRAINED, "model.zip")),
+                    reason="no shipped policy")
+def test_shipped_policy_loads_and_steps():
+    config = yaml.safe_load(open(os.path.join(PRETRAINED, "config.yml")))
+    for key in ("env_id", "env_kwargs", "seed", "n_timesteps", "command"):
+        assert key in config
+    policy = PPOPolicy(PRETRAINED)
+    env = ParachuteDescentEnv(**config["env_kwargs"])
+    obs, _ = env.reset(seed=123)
+    for _ in range(20):
+        action, _ = policy.predict(obs)
+        obs, reward, *_ = env.step(action)
+        assert np.all(np.isfinite(obs)) and np.isfinite(reward)
