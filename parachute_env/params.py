@@ -18,13 +18,17 @@ __all__ = [
     "InitialState",
     "ParachuteParams",
     "SolverOptions",
+    "check_finite",
+    "check_nonnegative",
     "check_positive",
+    "check_vector",
     "paper_initial_state",
     "paper_params",
 ]
 
 
-def _check_finite(name: str, value: float) -> float:
+def check_finite(name: str, value: float) -> float:
+    """``value`` as a float if it is a finite real number; else InvalidParameterError."""
     try:
         v = float(value)
     except (TypeError, ValueError):
@@ -37,23 +41,22 @@ def _check_finite(name: str, value: float) -> float:
 def check_positive(name: str, value: float) -> float:
     """``value`` as a float if it is a finite number > 0; else InvalidParameterError naming
     ``name``."""
-    v = _check_finite(name, value)
+    v = check_finite(name, value)
     if v <= 0.0:
         raise InvalidParameterError(name, value, "must be > 0")
     return v
 
 
-_check_positive = check_positive
-
-
-def _check_nonnegative(name: str, value: float) -> float:
-    v = _check_finite(name, value)
+def check_nonnegative(name: str, value: float) -> float:
+    """``value`` as a float if it is finite and >= 0; else InvalidParameterError."""
+    v = check_finite(name, value)
     if v < 0.0:
         raise InvalidParameterError(name, value, "must be >= 0")
     return v
 
 
-def _check_vector(name: str, value, length: int = 2) -> tuple[float, ...]:
+def check_vector(name: str, value, length: int = 2) -> tuple[float, ...]:
+    """``value`` as a tuple of ``length`` finite floats; else InvalidParameterError."""
     try:
         items = tuple(value)
     except TypeError:
@@ -61,7 +64,7 @@ def _check_vector(name: str, value, length: int = 2) -> tuple[float, ...]:
                                     f"must be a sequence of {length} numbers") from None
     if len(items) != length:
         raise InvalidParameterError(name, value, f"must have {length} components")
-    return tuple(_check_finite(f"{name}[{i}]", x) for i, x in enumerate(items))
+    return tuple(check_finite(f"{name}[{i}]", x) for i, x in enumerate(items))
 
 
 @dataclass(frozen=True)
@@ -123,17 +126,17 @@ class ParachuteParams:
     def __post_init__(self):
         for name in ("rod_length", "rod_density", "young_modulus", "cord_rest_length",
                      "cord_stiffness", "cargo_mass"):
-            object.__setattr__(self, name, _check_positive(name, getattr(self, name)))
+            object.__setattr__(self, name, check_positive(name, getattr(self, name)))
         for name in ("cord_damping", "air_density", "kinematic_viscosity", "gravity",
                      "drag_coefficient"):
-            object.__setattr__(self, name, _check_nonnegative(name, getattr(self, name)))
+            object.__setattr__(self, name, check_nonnegative(name, getattr(self, name)))
         if self.bending_stiffness is None:
             half = 0.5 * self.rod_length
             b = self.young_modulus * self.rod_density * half**3 / 3.0
         else:
-            b = _check_positive("bending_stiffness", self.bending_stiffness)
+            b = check_positive("bending_stiffness", self.bending_stiffness)
         object.__setattr__(self, "bending_stiffness", b)
-        object.__setattr__(self, "wind", _check_vector("wind", self.wind))
+        object.__setattr__(self, "wind", check_vector("wind", self.wind))
         n = self.nodes_per_half
         if isinstance(n, bool) or not isinstance(n, int) or n < 3:
             raise InvalidParameterError("nodes_per_half", n, "must be an integer >= 3")
@@ -198,13 +201,13 @@ class SolverOptions:
 
     def __post_init__(self):
         for name in ("ode_rtol", "ode_atol", "shape_rtol"):
-            v = _check_positive(name, getattr(self, name))
+            v = check_positive(name, getattr(self, name))
             if v >= 1.0:
                 raise InvalidParameterError(name, v, "must be < 1")
             object.__setattr__(self, name, v)
         if self.substep_safety is not None:
             object.__setattr__(self, "substep_safety",
-                               _check_positive("substep_safety", self.substep_safety))
+                               check_positive("substep_safety", self.substep_safety))
         for name in ("max_shape_iterations", "max_ode_substeps"):
             n = getattr(self, name)
             if isinstance(n, bool) or not isinstance(n, int) or n < 1:
@@ -240,9 +243,9 @@ class InitialState:
 
     def __post_init__(self):
         for name in ("canopy_position", "canopy_velocity", "cargo_position", "cargo_velocity"):
-            object.__setattr__(self, name, _check_vector(name, getattr(self, name)))
+            object.__setattr__(self, name, check_vector(name, getattr(self, name)))
         for name in ("pitch", "pitch_rate"):
-            object.__setattr__(self, name, _check_finite(name, getattr(self, name)))
+            object.__setattr__(self, name, check_finite(name, getattr(self, name)))
         if math.hypot(*self.cargo_position) == 0.0:
             raise InvalidParameterError("cargo_position", self.cargo_position,
                                         "the cargo cannot sit at the rod centre")

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..errors import InvalidParameterError
 from ..params import check_positive
 
 __all__ = ["RiserActuator"]
@@ -30,8 +31,6 @@ class RiserActuator:
         self.rest_length = check_positive("rest_length", rest_length)
         self.stroke = check_positive("actuator_stroke", stroke)
         if self.stroke >= 1.0:
-            from ..errors import InvalidParameterError
-
             raise InvalidParameterError("actuator_stroke", stroke, "must be < 1")
         self.rate = check_positive("actuator_rate", rate)
         self.reset()

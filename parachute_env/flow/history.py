@@ -2,11 +2,9 @@
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
-from ..errors import InvalidParameterError
+from ..params import check_positive
 from .body import check_polyline
 from .solver import FlowConfig, VortexFlow
 
@@ -44,15 +42,9 @@ def fixed_body_history(body_xy, speed, duration, dt=None, rng=None, kick=0.2,
     ``bound_circulation`` (over U c), whose oscillation shows the alternate shedding.
     """
     xy = check_polyline(body_xy)
-    speed = float(speed)
-    if not (math.isfinite(speed) and speed > 0):
-        raise InvalidParameterError("speed", speed, "must be finite and > 0")
-    duration = float(duration)
-    if not (math.isfinite(duration) and duration > 0):
-        raise InvalidParameterError("duration", duration, "must be finite and > 0")
-    dt = 0.04 if dt is None else float(dt)
-    if not (math.isfinite(dt) and dt > 0):
-        raise InvalidParameterError("dt", dt, "must be finite and > 0")
+    speed = check_positive("speed", speed)
+    duration = check_positive("duration", duration)
+    dt = 0.04 if dt is None else check_positive("dt", dt)
     c = float(np.ptp(xy[:, 1]))
     if c <= 0.0:
         c = float(np.ptp(xy[:, 0]))

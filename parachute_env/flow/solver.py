@@ -39,7 +39,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..errors import InvalidParameterError, SimulationError
-from ..params import check_positive
+from ..params import check_finite, check_nonnegative, check_positive, check_vector
 from ..physics.kernels import projected_width
 from . import kernels
 from .body import check_polyline, cosine_fractions, panel_geometry, resample
@@ -103,15 +103,11 @@ class FlowConfig:
         if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 10:
             raise InvalidParameterError("max_vortices", n, "must be an integer >= 10")
         for name in ("core_size", "merge_distance", "merge_cell", "far_distance", "density"):
-            v = getattr(self, name)
-            if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
-                raise InvalidParameterError(name, v, "must be a finite number > 0")
-        v = self.nascent_fraction
-        if not (isinstance(v, (int, float)) and 0.0 < v <= 1.0):
-            raise InvalidParameterError("nascent_fraction", v, "must lie in (0, 1]")
-        v = self.viscosity
-        if not (isinstance(v, (int, float)) and math.isfinite(v) and v >= 0):
-            raise InvalidParameterError("viscosity", v, "must be a finite number >= 0")
+            check_positive(name, getattr(self, name))
+        if not 0.0 < check_finite("nascent_fraction", self.nascent_fraction) <= 1.0:
+            raise InvalidParameterError("nascent_fraction", self.nascent_fraction,
+                                        "must lie in (0, 1]")
+        check_nonnegative("viscosity", self.viscosity)
         if self.far_distance <= self.merge_distance:
             raise InvalidParameterError("far_distance", self.far_distance,
                                         "must exceed merge_distance")
@@ -167,11 +163,8 @@ class FlowLoads:
     circulation: dict = field(default_factory=dict)
 
 
-def _check_vec(name, value):
-    v = np.asarray(value, dtype=float)
-    if v.shape != (2,) or not np.all(np.isfinite(v)):
-        raise InvalidParameterError(name, value, "must be two finite numbers")
-    return v
+def _check_vec(name, value) -> np.ndarray:
+    return np.array(check_vector(name, value))
 
 
 class VortexFlow:

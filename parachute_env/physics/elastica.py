@@ -19,6 +19,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import ConvergenceError, InvalidParameterError
+from ..params import check_finite
 from . import kernels
 
 __all__ = ["CantileverShape", "solve_cantilever"]
@@ -61,26 +62,19 @@ class CantileverShape:
         return self.xy[-1].copy()
 
 
-def _finite(name, value):
-    v = float(value)
-    if not math.isfinite(v):
-        raise InvalidParameterError(name, value, "must be finite")
-    return v
-
-
 def _validate(length, bending_stiffness, tip_force, clamp_angle, normal_load,
               weight_per_length, n_nodes):
-    length = _finite("length", length)
+    length = check_finite("length", length)
     if length <= 0:
         raise InvalidParameterError("length", length, "must be > 0")
-    b = _finite("bending_stiffness", bending_stiffness)
+    b = check_finite("bending_stiffness", bending_stiffness)
     if b <= 0:
         raise InvalidParameterError("bending_stiffness", b, "must be > 0")
     f = np.asarray(tip_force, dtype=float)
     if f.shape != (2,) or not np.all(np.isfinite(f)):
         raise InvalidParameterError("tip_force", tip_force, "must be two finite numbers (Fx, Fy)")
-    alpha = _finite("clamp_angle", clamp_angle)
-    w = _finite("weight_per_length", weight_per_length)
+    alpha = check_finite("clamp_angle", clamp_angle)
+    w = check_finite("weight_per_length", weight_per_length)
     if isinstance(n_nodes, bool) or not isinstance(n_nodes, (int, np.integer)) or n_nodes < 2:
         raise InvalidParameterError("n_nodes", n_nodes, "must be an integer >= 2")
     if normal_load is None:
