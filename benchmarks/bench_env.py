@@ -3,9 +3,10 @@
 Run:  python benchmarks/bench_env.py [--episodes 5] [--json]
 
 Prints the steps per second of ``env.step`` with random actions on one core, averaged over
-whole 30 s episodes (300 steps), for each available aerodynamic mode: the best of three
-repeats, as the machine's timings vary from run to run. The vortex modes (fast, paper) are
-not available yet; the script says so.
+whole 30 s episodes (300 steps; the wake grows over an episode), for lumped, vortex/fast
+and vortex/paper: the best of three repeats for lumped (the machine's timings vary from run
+to run), one for the vortex modes. Episodes that fail count their steps until the failure;
+the failures are printed. NUMBA_NUM_THREADS=1 gives the one-core figures.
 """
 
 from __future__ import annotations
@@ -26,17 +27,18 @@ def steps_per_second(episodes, **kwargs):
     env.reset(seed=0)
     env.step(np.zeros(2))  # compile
     rng = np.random.default_rng(0)
-    steps, elapsed = 0, 0.0
+    steps, elapsed, failures = 0, 0.0, 0
     for k in range(episodes):
         env.reset(seed=k)
         done = False
         t = time.perf_counter()
         while not done:
-            *_, terminated, truncated, _ = env.step(rng.uniform(-1, 1, 2))
+            *_, terminated, truncated, info = env.step(rng.uniform(-1, 1, 2))
             steps += 1
             done = terminated or truncated
+            failures += info["failure"] is not None
         elapsed += time.perf_counter() - t
-    return steps / elapsed
+    return steps / elapsed, failures
 
 
 def main():
@@ -48,11 +50,17 @@ def main():
           f"Python {platform.python_version()}")
     rates = {}
     for scenario in ("paper1", "random"):
-        rate = max(steps_per_second(args.episodes, scenario=scenario, aero="lumped")
+        rate = max(steps_per_second(args.episodes, scenario=scenario, aero="lumped")[0]
                    for _ in range(3))
         rates[f"lumped/{scenario}"] = rate
         print(f"lumped, {scenario:7s}: {rate:8.0f} steps/s")
-    print("vortex/fast, vortex/paper: not available yet (the vortex coupling is pending)")
+    for fidelity, episodes in (("fast", args.episodes), ("paper", max(1, args.episodes // 5))):
+        for scenario in ("paper1", "random"):
+            rate, failures = steps_per_second(episodes, scenario=scenario, aero="vortex",
+                                              fidelity=fidelity)
+            rates[f"vortex-{fidelity}/{scenario}"] = rate
+            print(f"vortex/{fidelity:5s}, {scenario:7s}: {rate:8.0f} steps/s "
+                  f"({episodes} episodes, {failures} failed)")
     if args.json:
         print(json.dumps(rates))
 

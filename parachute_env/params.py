@@ -106,6 +106,11 @@ class ParachuteParams:
         Steady wind velocity (x, y), m/s.
     nodes_per_half : int
         Nodes of each half rod's discretization, clamp and tip included.
+    kappa : float
+        2D-to-3D scaling of the vortex method's sectional coefficients, dimensionless
+        (model notes: Hoerner's disk / flat plate and hemisphere / semi-cylinder drag ratios,
+        0.59 and 0.62; default 0.6; 1 reads the paper literally). The 3D drag is
+        q kappa C_D,2D A_h.
     """
 
     rod_length: float = 40.0
@@ -122,10 +127,11 @@ class ParachuteParams:
     drag_coefficient: float = 1.5
     wind: tuple[float, float] = (0.0, 0.0)
     nodes_per_half: int = 33
+    kappa: float = 0.6
 
     def __post_init__(self):
         for name in ("rod_length", "rod_density", "young_modulus", "cord_rest_length",
-                     "cord_stiffness", "cargo_mass"):
+                     "cord_stiffness", "cargo_mass", "kappa"):
             object.__setattr__(self, name, check_positive(name, getattr(self, name)))
         for name in ("cord_damping", "air_density", "kinematic_viscosity", "gravity",
                      "drag_coefficient"):

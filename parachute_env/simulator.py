@@ -218,6 +218,14 @@ class Simulator:
         if not math.isfinite(float(new.sum() + frozen.sum())):
             raise SimulationError(f"aerodynamic model returned non-finite loads {new}, {frozen}")
         self._pv[dyn.P_FX:dyn.P_MZ + 1] = frozen
+        a = loads.added_mass
+        if a is not None:
+            a = np.asarray(a, dtype=float)
+            if a.shape != (3, 3) or not np.all(np.isfinite(a)):
+                raise SimulationError(f"aerodynamic model returned a bad added-mass tensor {a}")
+            self._pv[dyn.P_AM:dyn.P_AM + 6] = a[[0, 0, 1, 0, 1, 2], [0, 1, 1, 2, 2, 2]]
+        else:
+            self._pv[dyn.P_AM:dyn.P_AM + 6] = 0.0
         rates = np.zeros(3)
         if dt is not None and self.aero.smooth:
             diff = (new - self._pv[dyn.P_CDA:dyn.P_CMAC + 1]) / dt
@@ -400,13 +408,24 @@ class Simulator:
         lin = (mr * (v + om * np.array([-c_old[1], c_old[0]]) + rot @ r_old[2:4])
                + kept * (v - w) + e_new[0] * w - mr * (rot @ r_new[2:4]))
         ang = e_old[1] * om + mr * (c_old[0] * v[1] - c_old[1] * v[0])
-        # solve [[mt, 0, -mr cy], [0, mt, mr cx], [-mr cy, mr cx, I]] (V, omega) = (lin, ang)
+        # solve [[mt, 0, -mr cy], [0, mt, mr cx], [-mr cy, mr cx, I]] (V, omega) = (lin, ang),
+        # plus the added-mass tensor A of the aerodynamic model on both sides (its momentum
+        # A (V - wind, omega) is carried through the jump unchanged)
         mt = mr + e_new[0]
         a02, a12 = -mr * c_new[1], mr * c_new[0]
-        omega = (ang - (a02 * lin[0] + a12 * lin[1]) / mt) / (e_new[1] - (a02**2 + a12**2) / mt)
-        y[5] = (lin[0] - a02 * omega) / mt
-        y[6] = (lin[1] - a12 * omega) / mt
-        y[7] = omega
+        am = self._pv[dyn.P_AM:dyn.P_AM + 6]
+        if not np.any(am):
+            omega = ((ang - (a02 * lin[0] + a12 * lin[1]) / mt)
+                     / (e_new[1] - (a02**2 + a12**2) / mt))
+            y[5] = (lin[0] - a02 * omega) / mt
+            y[6] = (lin[1] - a12 * omega) / mt
+            y[7] = omega
+            return
+        a = am[[[0, 1, 3], [1, 2, 4], [3, 4, 5]]]
+        rel = np.array([v[0] - w[0], v[1] - w[1], om])
+        mass = np.array([[mt, 0.0, a02], [0.0, mt, a12], [a02, a12, e_new[1]]]) + a
+        rhs = np.array([lin[0], lin[1], ang]) + a @ rel + a[:, :2] @ w
+        y[5:8] = np.linalg.solve(mass, rhs)
 
     # ------------------------------------------------------------------ outputs
     def _make_state(self) -> SimState:

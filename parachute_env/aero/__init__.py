@@ -1,4 +1,4 @@
-"""Aerodynamic models behind one interface: lumped drag now, the vortex method next.
+"""Aerodynamic models behind one interface: lumped drag (Eq. 17) and the vortex method (Sec. IV).
 
 See :class:`parachute_env.aero.base.Aerodynamics`. ``make_aero(name, params)`` builds one.
 """
@@ -8,14 +8,17 @@ from __future__ import annotations
 from ..errors import InvalidParameterError
 from .base import Aerodynamics, AeroLoads, Kinematics
 from .lumped import LumpedDrag
+from .vortex import VortexAero
 
-__all__ = ["AERO_MODELS", "AeroLoads", "Aerodynamics", "Kinematics", "LumpedDrag", "make_aero"]
+__all__ = ["AERO_MODELS", "AeroLoads", "Aerodynamics", "Kinematics", "LumpedDrag", "VortexAero",
+           "make_aero"]
 
-AERO_MODELS = {"lumped": LumpedDrag}
+AERO_MODELS = {"lumped": LumpedDrag, "vortex": VortexAero}
 
 
 def make_aero(aero, params, **kwargs) -> Aerodynamics:
-    """An aerodynamic model from its name (``"lumped"``) or an Aerodynamics instance."""
+    """An aerodynamic model from its name (``"lumped"``, ``"vortex"``) or an Aerodynamics
+    instance."""
     if isinstance(aero, Aerodynamics):
         return aero
     try:

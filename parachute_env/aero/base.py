@@ -88,6 +88,10 @@ class AeroLoads:
     normal_load : tuple of two ndarrays or None
         Pressure load per node of half 1 and half 2, N/m, each positive along the left normal
         of its half as traversed from O (Eq. 29). None: no load on the rod.
+    added_mass : ndarray (3, 3) or None
+        An added-mass tensor of the air (inertial axes, translation of O and rotation about
+        O; kg, kg m, kg m^2), symmetric, whose acceleration reaction -A (a_O, alpha) the
+        mechanics carries implicitly through the next step. None: zero.
     extras : dict
         Model-specific diagnostics (2D coefficients, vortex count, ...).
     """
@@ -101,6 +105,7 @@ class AeroLoads:
     force: np.ndarray = field(default_factory=lambda: np.zeros(2))
     moment: float = 0.0
     normal_load: tuple[np.ndarray, np.ndarray] | None = None
+    added_mass: np.ndarray | None = None
     extras: dict = field(default_factory=dict)
 
 

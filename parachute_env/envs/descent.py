@@ -114,7 +114,8 @@ class ParachuteDescentEnv(gym.Env):
       failure or non-finite state (the simulator keeps its last good state, so the returned
       observation stays finite), a cord stretched beyond (1 + cord_strain_limit) times its rest
       length (default limit 10: the paper's simulation 2 stretches its cords 6.4 times their
-      rest length), or an inverted canopy (|psi| > pi/2 or a cup volume below 0).
+      rest length), or an inverted canopy (|psi| > pi/2, or the rim more than 5 % of the
+      half rod above the apex O: a cup opened the wrong way; a flat rod is not a failure).
     - ``truncated`` at ``episode_seconds`` (default 30 s): 300 steps at control_dt = 0.1 s,
       which is also the registered ``max_episode_steps``.
 
@@ -125,15 +126,17 @@ class ParachuteDescentEnv(gym.Env):
     actuator_stroke=0.1, actuator_rate=1.0, cord_strain_limit=10.0, failure_penalty=10.0,
     render_mode=None)``
 
-    - ``aero``: "lumped" (C_D = 1.5, Eq. 17). "vortex" (the vortex method, Sec. IV) is not
-      available yet and raises ``InvalidParameterError``.
-    - ``fidelity``: "fast" or "paper" (used by the vortex mode).
+    - ``aero``: "lumped" (C_D = 1.5, Eq. 17; default) or "vortex" (the 2D vortex method,
+      Sec. IV, coupled as in :mod:`parachute_env.aero.vortex`; experimental: slower, and its
+      coupling can fail in heavily loaded cases, which ends the episode with
+      ``info["failure"]``; docs/model.md).
+    - ``fidelity``: "fast" (at most 1000 vortices) or "paper" (6000); vortex mode only.
     - ``render_mode``: "rgb_array" (uint8 H x W x 3, headless) or "human" (a matplotlib
       window); ``metadata["render_fps"]`` is 1 / control_dt.
 
     ## Version History
 
-    - v0: first version; lumped aerodynamics only for now (the vortex coupling is pending).
+    - v0: first version; lumped aerodynamics by default, the vortex coupling experimental.
     """
 
     metadata: ClassVar[dict] = {"render_modes": ["rgb_array", "human"], "render_fps": 10}
@@ -145,9 +148,8 @@ class ParachuteDescentEnv(gym.Env):
                  failure_penalty: float = 10.0, render_mode: str | None = None):
         if scenario not in SCENARIOS:
             raise InvalidParameterError("scenario", scenario, f"must be one of {SCENARIOS}")
-        if aero != "lumped":
-            raise InvalidParameterError(
-                "aero", aero, "only 'lumped' is available: the vortex coupling is pending")
+        if aero not in ("lumped", "vortex"):
+            raise InvalidParameterError("aero", aero, "must be 'lumped' or 'vortex'")
         if fidelity not in ("fast", "paper"):
             raise InvalidParameterError("fidelity", fidelity, "must be 'fast' or 'paper'")
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
@@ -187,7 +189,12 @@ class ParachuteDescentEnv(gym.Env):
     def reset(self, *, seed=None, options=None):
         super().reset(seed=seed)
         params, state = make_scenario(self.scenario, self.np_random)
-        self.sim = Simulator(params, state, aero=self.aero)
+        aero_options = None
+        if self.aero == "vortex":
+            # the vortex method's random walk draws from a Generator seeded by np_random
+            aero_options = {"fidelity": self.fidelity,
+                            "rng": np.random.default_rng(self.np_random.integers(2**63))}
+        self.sim = Simulator(params, state, aero=self.aero, aero_options=aero_options)
         self.actuator = RiserActuator(params.cord_rest_length, self.actuator_stroke,
                                       self.actuator_rate)
         self._steps = 0
@@ -257,9 +264,12 @@ class ParachuteDescentEnv(gym.Env):
         if np.any(strain > self.cord_strain_limit):
             i = int(np.argmax(strain))
             return f"cord {i + 1} stretched {strain[i]:.2f} beyond its rest length"
-        if abs(state.pitch) > 0.5 * math.pi or state.volume < 0.0:
+        shape = self.sim.canopy_shape
+        # depth of the cup: the rim's distance below O along the canopy axis (body frame)
+        depth = -0.5 * float(shape.half1[-1, 1] + shape.half2[-1, 1])
+        if abs(state.pitch) > 0.5 * math.pi or depth < -0.05 * self.sim.params.half_length:
             return f"inverted canopy (pitch {math.degrees(state.pitch):.1f} deg, " \
-                   f"volume {state.volume:.1f} m^3)"
+                   f"rim {-depth:.2f} m above the apex)"
         return None
 
     def _angles(self, state: SimState):

@@ -237,6 +237,50 @@ class VortexFlow:
         return {"bound": bound, "free": free, "reservoir": self.reservoir,
                 "total": bound + free + self.reservoir}
 
+    def added_mass(self, point=(0.0, 0.0)) -> tuple[np.ndarray, np.ndarray]:
+        """The acceleration reaction of the last bound-sheet solve.
+
+        A change dw of the body's velocity relative to the fluid, w = (u_x, u_y, omega) with
+        omega about ``point``, changes the impulse of the bound sheet and of the two nascent
+        vortices by a linear amount; over a step dt the loads then contain -M dw / dt and the
+        pressure jump P dw / dt. Returns (M, P): M (3, 3), the added-mass tensor per unit span
+        (kg/m, kg m/m, kg m^2/m in SI; force rows x, y and the moment about ``point``), and P
+        (M_panels, 3), Pa per unit acceleration. For a flat plate of chord l without
+        shedding, M = rho pi (l/2)^2 normal to it, 0 along it, rho pi (l/2)^4 / 8 in rotation
+        about its centre (the discrete edges make them a few per cent different).
+        """
+        if not self._solved:
+            raise SimulationError("VortexFlow.added_mass: the flow has not started")
+        p = _check_vec("point", point)
+        nodes, sols, pos = self._unit
+        m = nodes.shape[0] - 1
+        rho = self.config.density
+        # unit rotation about the point = rotation about the origin - omega ez x point
+        cols = sols.copy()
+        cols[:, 2] = sols[:, 2] + p[1] * sols[:, 0] - p[0] * sols[:, 1]
+        mass = np.empty((3, 3))
+        dp = np.empty((m, 3))
+        saved = (self.gamma, self.shed_from_edge0)
+        rel = nodes - p
+        try:
+            for j in range(3):
+                gamma = np.zeros(m + 1)
+                gamma[1:m] = cols[:m - 1, j]
+                strengths = cols[m - 1:, j]
+                self.gamma = gamma
+                impulse, _ = self._bound_impulse(nodes)
+                _, ang = self._bound_impulse(rel)
+                impulse = impulse + np.array([strengths @ pos[:, 1], -(strengths @ pos[:, 0])])
+                ang += 0.5 * strengths @ np.sum((pos - p) ** 2, axis=1)
+                # F = -rho dI/dt, M = rho dL/dt (the U . S term carries no acceleration)
+                mass[0:2, j] = rho * impulse
+                mass[2, j] = -rho * ang
+                self.shed_from_edge0 = strengths[0]
+                dp[:, j] = -rho * self._cumulative(nodes)
+        finally:
+            self.gamma, self.shed_from_edge0 = saved
+        return mass, dp
+
     def add_vortices(self, x, y, circulation):
         """Add free vortices (positions in the flow frame, circulations). Kelvin's theorem
         then holds for the new total circulation."""
@@ -489,16 +533,24 @@ class VortexFlow:
         mat[m, m - 1:] = 1.0
         uf, vf = kernels.blob_velocity_on_points(mid[:, 0].copy(), mid[:, 1].copy(), self.x,
                                                  self.y, self.g, self._delta2)
-        rhs = np.empty(m + 1)
+        # column 0: this step; columns 1-3: the sheet's response to a unit body velocity
+        # (translation x, y and rotation about the frame's origin) with the same edges and
+        # nascent vortices, for the acceleration reaction (added mass, :meth:`added_mass`)
+        rhs = np.zeros((m + 1, 4))
         rel = self._body_vel - self._stream - np.column_stack([uf, vf])
-        rhs[:m] = np.sum(rel * n, axis=1)
-        rhs[m] = self.total_circulation - self.reservoir - np.sum(self.g)
+        rhs[:m, 0] = np.sum(rel * n, axis=1)
+        rhs[m, 0] = self.total_circulation - self.reservoir - np.sum(self.g)
+        rhs[:m, 1] = n[:, 0]
+        rhs[:m, 2] = n[:, 1]
+        rhs[:m, 3] = mid[:, 0] * n[:, 1] - mid[:, 1] * n[:, 0]
         try:
-            sol = np.linalg.solve(mat, rhs)
+            sols = np.linalg.solve(mat, rhs)
         except np.linalg.LinAlgError:
             raise SimulationError("vortex method: singular bound-sheet system") from None
-        if not np.all(np.isfinite(sol)):
+        if not np.all(np.isfinite(sols)):
             raise SimulationError("vortex method: non-finite bound-sheet solution")
+        sol = sols[:, 0]
+        self._unit = (nodes, sols[:, 1:].copy(), pos.copy())
         self.gamma = np.zeros(m + 1)
         self.gamma[1:m] = sol[:m - 1]
         strengths = sol[m - 1:].copy()

@@ -43,7 +43,11 @@ P_RATE = 21
 P_AERO_RATE = 29
 # a frozen aerodynamic force (N, inertial axes) and moment about O (N m), added to the above
 P_FX, P_FY, P_MZ = 32, 33, 34
-N_PARAMS = 35
+# an added-mass tensor of the air (inertial axes, about O; frozen in a step): entries
+# xx, xy, yy, x-rotation, y-rotation, rotation-rotation (kg, kg m, kg m^2). The mechanics
+# carries its acceleration reaction -A (a_O, alpha) implicitly; zero for the lumped model.
+P_AM = 35
+N_PARAMS = 41
 # state: 10 mechanical entries, then the accumulated work (J) of the aerodynamic loads, of the
 # mass-matrix change (entrained air and rod mass redistribution) and of the cords' damping
 N_STATE = 13
@@ -190,11 +194,36 @@ def rhs(y, pv, tau=0.0):
     a02 = -mr * cy
     a12 = mr * cx
     inertia = shape_entry(pv, P_INERTIA, tau)
-    # Schur complement on the rotation
-    s = inertia - (a02 * a02 + a12 * a12) / mt
-    alpha = (r2 - (a02 * r0 + a12 * r1) / mt) / s
-    ax = (r0 - a02 * alpha) / mt
-    ay = (r1 - a12 * alpha) / mt
+    axx, axy, ayy = pv[P_AM], pv[P_AM + 1], pv[P_AM + 2]
+    axr, ayr, arr = pv[P_AM + 3], pv[P_AM + 4], pv[P_AM + 5]
+    if axx == 0.0 and axy == 0.0 and ayy == 0.0 and axr == 0.0 and ayr == 0.0 and arr == 0.0:
+        # Schur complement on the rotation
+        s = inertia - (a02 * a02 + a12 * a12) / mt
+        alpha = (r2 - (a02 * r0 + a12 * r1) / mt) / s
+        ax = (r0 - a02 * alpha) / mt
+        ay = (r1 - a12 * alpha) / mt
+    else:
+        # the symmetric 3x3 system with the added-mass tensor, by Cramer's rule
+        m00 = mt + axx
+        m01 = axy
+        m11 = mt + ayy
+        m02 = a02 + axr
+        m12 = a12 + ayr
+        m22 = inertia + arr
+        c00 = m11 * m22 - m12 * m12
+        c01 = m02 * m12 - m01 * m22
+        c02 = m01 * m12 - m02 * m11
+        c11 = m00 * m22 - m02 * m02
+        c12 = m01 * m02 - m00 * m12
+        c22 = m00 * m11 - m01 * m01
+        det = m00 * c00 + m01 * c01 + m02 * c02
+        ax = (c00 * r0 + c01 * r1 + c02 * r2) / det
+        ay = (c01 * r0 + c11 * r1 + c12 * r2) / det
+        alpha = (c02 * r0 + c12 * r1 + c22 * r2) / det
+    # the implicit acceleration reaction of the added-mass tensor (an aerodynamic load)
+    fax = -(axx * ax + axy * ay + axr * alpha)
+    fay = -(axy * ax + ayy * ay + ayr * alpha)
+    mar = -(axr * ax + ayr * ay + arr * alpha)
     mc = pv[P_MCARGO]
     acx = (t1 * e1x + t2 * e2x) / mc
     acy = (t1 * e1y + t2 * e2y) / mc - g
@@ -208,7 +237,8 @@ def rhs(y, pv, tau=0.0):
                     + om * (-vx * cdy + vy * cdx))
             + inertia * om * alpha + 0.5 * idot * om * om
             + mc * (y[8] * acx + y[9] * acy))
-    p_applied = fx * vx + fy * vy + mo * om + mc * (y[8] * acx + y[9] * acy)
+    p_reaction = fax * vx + fay * vy + mar * om
+    p_applied = fx * vx + fy * vy + mo * om + p_reaction + mc * (y[8] * acx + y[9] * acy)
     p_cord = 0.0
     for i in range(2):
         stretch = max(c[i] - pv[P_H01 + i], 0.0)
@@ -224,7 +254,7 @@ def rhs(y, pv, tau=0.0):
     dy[7] = alpha
     dy[8] = acx
     dy[9] = acy
-    dy[10] = faero_x * vx + faero_y * vy + maero * om
+    dy[10] = faero_x * vx + faero_y * vy + maero * om + p_reaction
     dy[11] = dkin - p_applied
     dy[12] = p_cord
     return dy

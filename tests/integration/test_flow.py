@@ -206,3 +206,46 @@ def test_explicit_start_from_still_air():
     # then the stream starts: the same impulsive start as without the explicit call
     a = flow.advance(0.04, (1.0, 0.0))
     assert np.all(np.isfinite(a.force)) and a.force[0] > 0
+
+
+def test_added_mass_of_a_plate_is_normal_only_and_near_the_potential_value():
+    # rho pi (l/2)^2 normal to a plate of chord l, nothing along it (potential flow); the
+    # discrete value also holds the step's shedding response (about +25 %, like Wagner's
+    # immediate half of the circulatory lift), which converges with dt
+    values = []
+    for dt in (0.03, 0.01):
+        flow = VortexFlow(PLATE, FlowConfig(n_panels=40))
+        for _ in range(round(2.0 / dt)):
+            flow.advance(dt, (1.0, 0.0))
+        mass, _ = flow.added_mass()
+        assert abs(mass[1, 1]) < 1e-3 * mass[0, 0]
+        values.append(mass[0, 0])
+        np.testing.assert_allclose(mass, mass.T, atol=0.02 * mass[0, 0])
+    assert values[1] == pytest.approx(values[0], rel=0.03)
+    assert 1.0 < values[1] / (math.pi / 4) < 1.35
+
+
+def test_added_mass_predicts_the_force_of_a_velocity_step():
+    # the loads are linear in the body velocity: a velocity step dw over dt changes the
+    # force by -M dw / dt, and the pressure jump by P dw / dt (plus the change of the steady
+    # Bernoulli term, of relative order U dt / l: a short step)
+    import copy
+
+    th = np.linspace(-1.0, 1.0, 31)
+    cup = np.column_stack([np.sin(th), 1.0 - np.cos(th)])
+    flow = VortexFlow(cup, FlowConfig(n_panels=40, density=1.3))
+    for _ in range(40):
+        flow.advance(0.05, (0.2, 1.0))
+    dt = 1e-3
+    for dw in (np.array([1e-3, 0.0, 0.0]), np.array([0.0, 1e-3, 0.0])):
+        a, b = copy.deepcopy(flow), copy.deepcopy(flow)
+        la = a.advance(dt, (0.2, 1.0), body_xy=cup, body_velocity=np.zeros_like(cup))
+        lb = b.advance(dt, (0.2 - dw[0], 1.0 - dw[1]), body_xy=cup,
+                       body_velocity=np.zeros_like(cup))
+        mass, dp_unit = a.added_mass()  # the reaction of this step's solve
+        expected = -mass[:2] @ dw
+        np.testing.assert_allclose((lb.force - la.force) * dt, expected,
+                                   rtol=0.0, atol=1e-3 * np.abs(expected).max())
+        expected = dp_unit @ dw
+        np.testing.assert_allclose((lb.pressure_jump - la.pressure_jump) * dt, expected,
+                                   rtol=0.0, atol=1e-2 * np.abs(expected).max())

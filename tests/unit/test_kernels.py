@@ -115,6 +115,12 @@ def test_two_body_rhs_matches_numpy_mass_matrix_solve(seed):
     for tau in (0.0, 0.07):
         np.testing.assert_allclose(dyn.rhs(y, pv, tau)[:10], two_body_rhs_numpy(y, pv, tau),
                                    rtol=1e-10, atol=1e-12)
+    # with an added-mass tensor (vortex mode): symmetric positive definite, inertial axes
+    a = rng.standard_normal((3, 3)) * [[100.0], [100.0], [3000.0]]
+    a = a @ a.T + np.diag([2e4, 3e4, 1e6])
+    pv[dyn.P_AM:dyn.P_AM + 6] = a[[0, 0, 1, 0, 1, 2], [0, 1, 1, 2, 2, 2]]
+    np.testing.assert_allclose(dyn.rhs(y, pv, 0.03)[:10], two_body_rhs_numpy(y, pv, 0.03),
+                               rtol=1e-9, atol=1e-12)
 
 
 def test_cord_cannot_push():

@@ -1,0 +1,217 @@
+"""Vortex-method aerodynamics (Sec. IV): the 2D flow around the current rod, coupled.
+
+The flow (:class:`parachute_env.flow.VortexFlow`) is computed in the frame that translates
+with O, axes parallel to the inertial ones, in physical time: free stream u = wind - V
+(m/s), the whole rod (end 2 over O to end 1) as the body, and the rod's rigid rotation
+psi_dot about O as the body's point velocities (its quasi-static deformation enters as the
+change of geometry between steps).
+
+**Acceleration reaction (added mass).** The flow's force contains the reaction of the air to
+the canopy's acceleration. Scaled to 3D it is twenty times the canopy's mass in translation
+and a hundred times its inertia in rotation, so applied one step late it makes the coupling
+unstable. The mechanics therefore carries it implicitly: every flow step also solves the
+bound sheet for unit body velocities (:meth:`VortexFlow.added_mass`), which gives the
+tensor M (3 x 3, inertial axes, about O) of the step's discrete acceleration reaction; the
+mechanics adds s M to its mass matrix (``AeroLoads.added_mass``), and the loads handed over
+are the flow's without that reaction, F + M dw/dt with dw the step's change of the canopy's
+velocity relative to the air. Nothing else is entrained: the paper's rho_A V(t) is part of
+this added mass and is not counted twice.
+
+**2D to 3D** (model notes, ``ParachuteParams.kappa``): the circulatory loads per unit span
+become D = q kappa C_D,2D A_h (Eq. 28), F_L = q kappa C_L,2D A_v (Eq. 27) and
+M_fs = q kappa C_M,2D A_h c (Eq. 26), with q = rho_A |u|^2 / 2 and c the projected width;
+the added mass is scaled like the drag, by s = kappa A_h / c, in all directions; the pressure
+on the rod (Eq. 29) is s dp(s), without the acceleration pressure (the quasi-static rod
+carries no inertia of its own; the reaction is on the rigid body).
+
+The loads are frozen during a step (``smooth = False``), as in the paper.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ..errors import InvalidParameterError
+from ..flow import FlowConfig, VortexFlow
+from ..params import ParachuteParams, check_finite, check_positive
+from ..physics.canopy import CanopyShape, rotation
+from .base import Aerodynamics, AeroLoads, Kinematics
+from .lumped import stream_direction_body
+
+__all__ = ["VortexAero"]
+
+
+class VortexAero(Aerodynamics):
+    """Vortex-method loads on the canopy (SI units).
+
+    Parameters
+    ----------
+    params : ParachuteParams
+        Uses ``air_density``, ``kinematic_viscosity`` (the random walk), ``kappa`` and
+        ``nodes_per_half``.
+    fidelity : str
+        "fast" (at most 1000 vortices, default) or "paper" (6000, as the paper).
+    rng : numpy.random.Generator, optional
+        Drives the random walk. Default: ``numpy.random.default_rng(seed)`` at every reset.
+    seed : int
+        Seed used when no Generator is given.
+    relaxation : float
+        Under-relaxation of the handed-over loads and pressure in (0, 1]: each step moves
+        them this fraction of the way to the new flow values (1: none). It filters the flow's
+        short spikes (vortices crossing the rod) with a time constant of about
+        dt / relaxation.
+    min_speed : float
+        The coefficients reported (not the loads) use a dynamic pressure of at least
+        rho_A min_speed^2 / 2, m/s, so that they stay finite when the canopy starts from rest.
+    **config
+        Other :class:`parachute_env.flow.FlowConfig` fields (``n_panels``, ``core_size``...).
+    """
+
+    name = "vortex"
+    smooth = False
+
+    def __init__(self, params: ParachuteParams, fidelity: str = "fast", rng=None, seed: int = 0,
+                 relaxation: float = 1.0, pressure_relaxation: float = 0.05,
+                 min_speed: float = 0.5, **config):
+        if not isinstance(params, ParachuteParams):
+            raise InvalidParameterError("params", params, "must be a ParachuteParams")
+        self.params = params
+        self.fidelity = fidelity
+        self.config = FlowConfig.fidelity(fidelity, density=params.air_density,
+                                          viscosity=params.kinematic_viscosity, **config)
+        if rng is not None and not isinstance(rng, np.random.Generator):
+            raise InvalidParameterError("rng", rng, "must be a numpy.random.Generator")
+        self.rng = rng
+        self.seed = seed
+        relaxation = check_finite("relaxation", relaxation)
+        if not 0.0 < relaxation <= 1.0:
+            raise InvalidParameterError("relaxation", relaxation, "must lie in (0, 1]")
+        self.relaxation = relaxation
+        pressure_relaxation = check_finite("pressure_relaxation", pressure_relaxation)
+        if not 0.0 < pressure_relaxation <= 1.0:
+            raise InvalidParameterError("pressure_relaxation", pressure_relaxation,
+                                        "must lie in (0, 1]")
+        self.pressure_relaxation = pressure_relaxation
+        self.min_speed = check_positive("min_speed", min_speed)
+        self.flow: VortexFlow | None = None
+        n = params.nodes_per_half
+        # arc-length fractions of the two halves' nodes along the whole rod (end 2 -> end 1)
+        self._f1 = 0.5 + 0.5 * np.linspace(0.0, 1.0, n)
+        self._f2 = 0.5 - 0.5 * np.linspace(0.0, 1.0, n)
+        self._relaxed = None
+
+    def added_mass(self, shape: CanopyShape) -> tuple[float, float]:
+        # the air's inertia is the flow's added-mass tensor (AeroLoads.added_mass)
+        return 0.0, 0.0
+
+    def scale(self, shape: CanopyShape) -> float:
+        """s = kappa A_h / c = kappa pi a / 2 (m): 2D loads per unit span to 3D loads."""
+        return self.params.kappa * math.pi * shape.rim_radius / 2.0
+
+    @staticmethod
+    def _isotropic(mass: np.ndarray) -> np.ndarray:
+        """The mechanics' tensor: the flow's, with its translational block raised to its
+        largest eigenvalue in every direction. The added part is the lateral added mass of
+        the 3D canopy of revolution (its air held in the cup), which the 2D section of a
+        shallow arc lacks; it is not in the flow's loads and so is not compensated."""
+        out = mass.copy()
+        block = mass[:2, :2]
+        out[:2, :2] = np.linalg.eigvalsh(block)[-1] * np.eye(2)
+        return out
+
+    # ------------------------------------------------------------------ steps
+    @staticmethod
+    def _body(kin: Kinematics) -> np.ndarray:
+        return kin.shape.whole @ rotation(kin.pitch).T
+
+    @staticmethod
+    def _rotation_velocity(body: np.ndarray, rate: float) -> np.ndarray:
+        return rate * np.column_stack([-body[:, 1], body[:, 0]])
+
+    def reset(self, kinematics: Kinematics) -> AeroLoads:
+        rng = self.rng if self.rng is not None else np.random.default_rng(self.seed)
+        body = self._body(kinematics)
+        self.flow = VortexFlow(body, self.config, rng=rng)
+        self.flow.start(kinematics.free_stream,
+                        self._rotation_velocity(self.flow.nodes, kinematics.pitch_rate))
+        self._w = np.array([*(-kinematics.free_stream), kinematics.pitch_rate])
+        self._relaxed = None
+        mass, _ = self.flow.added_mass()
+        m = self.config.n_panels
+        return self._loads(kinematics, np.zeros(3), np.zeros(m), 0, np.zeros(3),
+                           0.5 * (mass + mass.T))
+
+    def advance(self, dt: float, kinematics: Kinematics) -> AeroLoads:
+        kin = kinematics
+        body = self._body(kin)
+        loads = self.flow.advance(dt, kin.free_stream, body_xy=body,
+                                  body_velocity=self._rotation_velocity(body, kin.pitch_rate))
+        # the canopy's velocity relative to the air, w = (V - wind, psi_dot), over the step
+        w = np.array([*(-kin.free_stream), kin.pitch_rate])
+        dwdt = (w - self._w) / dt
+        self._w = w
+        mass, dp_unit = self.flow.added_mass()
+        mass = 0.5 * (mass + mass.T)
+        # the flow's loads without their acceleration reaction (which the mechanics carries)
+        circ = np.array([*loads.force, loads.moment]) + mass @ dwdt
+        dp = loads.pressure_jump - dp_unit @ dwdt
+        return self._loads(kin, circ, dp, loads.n_vortices, dwdt, mass,
+                           (loads.cd, loads.cl, loads.width))
+
+    def _loads(self, kin, circ, dp2d, n_vortices, dwdt, mass=None, raw=None):
+        shape = kin.shape
+        s = self.scale(shape)
+        u = kin.free_stream
+        speed = math.hypot(u[0], u[1])
+        d = u / speed if speed > 0.0 else np.array([0.0, 1.0])
+        e = np.array([-d[1], d[0]])
+        area = shape.projected_area(stream_direction_body(kin))
+        side = shape.side_area
+        width = 2.0 * area / (math.pi * shape.rim_radius) if shape.rim_radius > 0 else 0.0
+        # Eqs. (26)-(28): drag with kappa A_h / c, lift with kappa A_v / c, moment like drag
+        lift_scale = self.params.kappa * side / width if width > 0.0 else 0.0
+        f3 = s * (circ[:2] @ d) * d + lift_scale * (circ[:2] @ e) * e
+        m3 = s * circ[2]
+        # Eq. (29): the rod's pressure load per node of each half, positive along that half's
+        # left normal as traversed from O (the flow's body runs from end 2 to end 1)
+        nodes = self.flow.nodes
+        seg = np.hypot(*np.diff(nodes, axis=0).T)
+        s_mid = (np.concatenate([[0.0], np.cumsum(seg)[:-1]]) + 0.5 * seg) / seg.sum()
+        dp = s * dp2d
+        q1 = np.interp(self._f1, s_mid, dp)
+        q2 = -np.interp(self._f2, s_mid, dp)
+        new = np.concatenate([f3, [m3], q1, q2])
+        if self._relaxed is None:
+            self._relaxed = new
+        else:
+            w = np.full(new.size, self.pressure_relaxation)
+            w[:3] = self.relaxation
+            self._relaxed = self._relaxed + w * (new - self._relaxed)
+        r = self._relaxed
+        n = q1.size
+        rho = self.params.air_density
+        q_ref = 0.5 * rho * max(speed, self.min_speed) ** 2
+        kappa = self.params.kappa
+        cd = float(r[:2] @ d) / (q_ref * area) if area > 0.0 else 0.0
+        cl = float(r[:2] @ e) / (q_ref * side) if side > 0.0 else 0.0
+        cm = float(r[2]) / (q_ref * area * width) if area * width > 0.0 else 0.0
+        extras = {"drag_coefficient_2d": cd / kappa, "lift_coefficient_2d": cl / kappa,
+                  "moment_coefficient": cm, "moment_coefficient_2d": cm / kappa,
+                  "n_vortices": int(n_vortices), "scale_3d": s,
+                  "flow_drag_coefficient_2d": 0.0 if raw is None else raw[0],
+                  "flow_lift_coefficient_2d": 0.0 if raw is None else raw[1],
+                  "relative_acceleration": np.asarray(dwdt, dtype=float).copy()}
+        added = None if mass is None else s * self._isotropic(mass)
+        if added is not None:
+            extras["added_mass"] = float(added[1, 1])
+            extras["added_inertia"] = float(added[2, 2])
+        # handed over as coefficients times the current dynamic pressure (Eqs. 26-28): the
+        # ODE turns drag and lift with the relative wind and scales them with |V - wind|^2 at
+        # every stage, which keeps their quasi-steady response to the motion implicit
+        return AeroLoads(drag_area=cd * area, lift_area=cl * side,
+                         moment_volume=cm * area * width,
+                         drag_coefficient=cd, lift_coefficient=cl, projected_area=area,
+                         normal_load=(r[3:3 + n].copy(), r[3 + n:].copy()), added_mass=added,
+                         extras=extras)

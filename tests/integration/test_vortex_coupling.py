@@ -1,0 +1,108 @@
+"""The vortex-method coupling (aero="vortex"): the coupled loads against the standalone
+solver, the steady descent against the drag balance with the run's own C_D, and the
+aerodynamic damping of the pitch against the undamped lumped model."""
+
+import math
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+from parachute_env.aero import Kinematics, VortexAero
+from parachute_env.flow import VortexFlow
+from parachute_env.simulator import Simulator
+
+
+def test_fixed_body_in_a_steady_stream_gets_the_standalone_solvers_loads():
+    sim = Simulator.paper(1)
+    shape = sim.canopy_shape
+    kin = Kinematics(time=0.0, shape=shape, previous_shape=shape, position=np.zeros(2),
+                     velocity=np.array([0.4, -3.0]), pitch=0.1, pitch_rate=0.0,
+                     wind=np.zeros(2))
+    aero = VortexAero(sim.params, relaxation=1.0, pressure_relaxation=1.0, seed=7)
+    aero.reset(kin)
+    body = VortexAero._body(kin)
+    flow = VortexFlow(body, aero.config, rng=np.random.default_rng(7))
+    flow.start(kin.free_stream, np.zeros_like(flow.nodes))
+    kappa = sim.params.kappa
+    for _ in range(60):
+        loads = aero.advance(0.1, kin)
+        ref = flow.advance(0.1, kin.free_stream, body_xy=body, body_velocity=np.zeros_like(body))
+        # bit for bit the same flow
+        assert loads.extras["flow_drag_coefficient_2d"] == ref.cd
+        assert loads.extras["n_vortices"] == ref.n_vortices
+        # no acceleration: the handed-over loads are the flow's, scaled to 3D (model notes)
+        assert loads.drag_coefficient == pytest.approx(kappa * ref.cd, rel=2e-3, abs=1e-9)
+        assert loads.extras["drag_coefficient_2d"] == pytest.approx(ref.cd, rel=2e-3, abs=1e-9)
+    # Eq. (29): the rod's pressure load is s dp; its resultant is s times the flow's
+    # integrated pressure (up to the interpolation onto the rod's nodes)
+    total = np.zeros(2)
+    rot = np.array([[math.cos(kin.pitch), -math.sin(kin.pitch)],
+                    [math.sin(kin.pitch), math.cos(kin.pitch)]])
+    for half, q in zip((shape.half1, shape.half2), loads.normal_load, strict=True):
+        xy = half @ rot.T
+        seg = np.diff(xy, axis=0)
+        qm = 0.5 * (q[:-1] + q[1:])
+        normal = np.column_stack([-seg[:, 1], seg[:, 0]])  # left normal times length
+        total += (qm[:, None] * normal).sum(axis=0)
+    expected = aero.scale(shape) * ref.pressure_force
+    np.testing.assert_allclose(total, expected, atol=0.05 * np.hypot(*expected))
+
+
+def _run(aero, seconds, **kw):
+    sim = Simulator.paper(1, aero=aero, **kw)
+    out = []
+    for _ in range(round(seconds / 0.1)):
+        st = sim.step(0.1)
+        out.append((st.time, st.pitch, st.canopy_velocity[1], st.projected_area,
+                    st.aero.get("drag_coefficient_2d", 0.0)))
+    return sim, np.array(out)
+
+
+def test_vortex_mode_descent_settles_at_the_drag_balance_of_its_own_mean_cd():
+    sim, out = _run("vortex", 50.0)
+    p = sim.params
+    late = out[:, 0] > 40.0
+    v = -out[late, 2].mean()
+    cd2 = out[late, 4].mean()
+    area = out[late, 3].mean()
+    v_t = math.sqrt(2 * (p.cargo_mass + p.rod_mass) * p.gravity
+                    / (p.air_density * p.kappa * cd2 * area))
+    assert v == pytest.approx(v_t, rel=0.08)
+
+
+def test_vortex_mode_damps_the_pitch_oscillation_of_paper_simulation_1():
+    _, vortex = _run("vortex", 30.0)
+    _, lumped = _run("lumped", 30.0)
+    late = vortex[:, 0] > 15.0
+
+    def rms(x):
+        return float(np.sqrt(np.mean(x**2)))
+
+    # lumped mode has no aerodynamic moment: the pitch keeps oscillating
+    assert rms(vortex[late, 1]) < 0.5 * rms(lumped[late, 1])
+    assert rms(vortex[late, 1]) < 0.7 * rms(vortex[~late, 1])
+
+
+def test_env_in_vortex_mode_is_reproducible_and_reports_the_flow():
+    def trajectory(seed):
+        env = gym.make("ParachuteDescent-v0", aero="vortex", scenario="random")
+        obs, _ = env.reset(seed=seed)
+        rows = [obs]
+        rng = np.random.default_rng(0)
+        for _ in range(30):
+            obs, reward, terminated, truncated, info = env.step(
+                rng.uniform(-1, 1, 2).astype(np.float32))
+            rows.append(obs)
+            assert np.all(np.isfinite(obs)) and math.isfinite(reward)
+            if terminated or truncated:
+                break
+        env.close()
+        return np.array(rows), info
+
+    a, info = trajectory(3)
+    b, _ = trajectory(3)
+    assert np.array_equal(a, b)
+    assert a.dtype == np.float32
+    assert info["n_vortices"] > 10
+    assert info["drag_coefficient_2d"] is not None
