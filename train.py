@@ -12,24 +12,12 @@ learning-curve PNG and an evaluation table against the passive and PD controller
 from __future__ import annotations
 
 import argparse
-import ast
 import glob
 import os
 
 import numpy as np
 
-
-def parse_kwargs(items):
-    out = {}
-    for item in items or []:
-        if "=" not in item:
-            raise SystemExit(f"--env-kwargs: expected key=value, got {item!r}")
-        key, value = item.split("=", 1)
-        try:
-            out[key] = ast.literal_eval(value)
-        except (ValueError, SyntaxError):
-            out[key] = value
-    return out
+from agents.kwargs import parse_kwargs
 
 
 def learning_curve(run_dir: str, path: str):

@@ -2,6 +2,7 @@
 
 Run:  python -m agents.evaluate [--episodes 20] [--scenarios paper1 paper2 random]
                                 [--out runs/evaluation] [--seed0 20000] [--policy RUN_DIR]
+                                [--env-kwargs aero=vortex ...]
 
 Writes ``evaluation.md`` and ``evaluation.csv`` (one row per controller and scenario: mean
 return, RMS pitch, RMS swing, peak |pitch| after 10 s, actuator travel, failures) and
@@ -21,6 +22,7 @@ import numpy as np
 from parachute_env.envs import ParachuteDescentEnv
 
 from .controllers import PassiveController, PDController
+from .kwargs import parse_kwargs
 
 __all__ = ["COLUMNS", "evaluate", "run_episode"]
 
@@ -76,7 +78,10 @@ def main(argv=None):
     parser.add_argument("--seed0", type=int, default=20_000)
     parser.add_argument("--policy", default=None,
                         help="a PPO run folder (model.zip, vecnormalize.pkl) to compare too")
+    parser.add_argument("--env-kwargs", nargs="*", default=None,
+                        help="env arguments key=value, e.g. aero=vortex")
     args = parser.parse_args(argv)
+    env_kwargs = parse_kwargs(args.env_kwargs)
     os.makedirs(args.out, exist_ok=True)
     policies = {"passive": PassiveController(), "PD": PDController()}
     if args.policy is not None:
@@ -87,7 +92,7 @@ def main(argv=None):
     for scenario in args.scenarios:
         for name, policy in policies.items():
             row = {"controller": name, "scenario": scenario,
-                   **evaluate(policy, scenario, args.episodes, args.seed0)}
+                   **evaluate(policy, scenario, args.episodes, args.seed0, env_kwargs)}
             rows.append(row)
             print(" | ".join(f"{row[c]:.3f}" if isinstance(row[c], float) else str(row[c])
                              for c in COLUMNS), flush=True)
@@ -100,11 +105,12 @@ def main(argv=None):
         for row in rows:
             f.write("| " + " | ".join(f"{row[c]:.3f}" if isinstance(row[c], float)
                                       else str(row[c]) for c in COLUMNS) + " |\n")
-    _traces(policies, args.scenarios[-1], args.seed0, os.path.join(args.out, "traces.png"))
+    _traces(policies, args.scenarios[-1], args.seed0, os.path.join(args.out, "traces.png"),
+            env_kwargs)
     print(f"wrote {args.out}/evaluation.md, evaluation.csv, traces.png")
 
 
-def _traces(policies, scenario, seed, path):
+def _traces(policies, scenario, seed, path, env_kwargs=None):
     import matplotlib
 
     matplotlib.use("Agg")
@@ -112,7 +118,7 @@ def _traces(policies, scenario, seed, path):
 
     fig, axes = plt.subplots(2, 1, figsize=(7, 4.5), sharex=True)
     for name, policy in policies.items():
-        run = run_episode(policy, scenario, seed)
+        run = run_episode(policy, scenario, seed, env_kwargs)
         axes[0].plot(run["time"], np.degrees(run["pitch"]), label=name)
         axes[1].plot(run["time"], np.degrees(run["swing"]), label=name)
     axes[0].set(ylabel="pitch (deg)", title=f"{scenario}, seed {seed}")

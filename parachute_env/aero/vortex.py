@@ -30,6 +30,7 @@ The loads are frozen during a step (``smooth = False``), as in the paper.
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import numpy as np
 
@@ -62,6 +63,11 @@ class VortexAero(Aerodynamics):
         them this fraction of the way to the new flow values (1: none). It filters the flow's
         short spikes (vortices crossing the rod) with a time constant of about
         dt / relaxation.
+    flow_substeps : int or None
+        Flow steps per mechanics step (the body's geometry, rotation rate and free stream
+        interpolated linearly through the step; the loads handed over are their mean).
+        Default: 1 for "fast", 10 for "paper" (about 6000 vortices after 30 s, the paper's
+        count).
     min_speed : float
         The coefficients reported (not the loads) use a dynamic pressure of at least
         rho_A min_speed^2 / 2, m/s, so that they stay finite when the canopy starts from rest.
@@ -74,7 +80,7 @@ class VortexAero(Aerodynamics):
 
     def __init__(self, params: ParachuteParams, fidelity: str = "fast", rng=None, seed: int = 0,
                  relaxation: float = 1.0, pressure_relaxation: float = 0.05,
-                 min_speed: float = 0.5, **config):
+                 flow_substeps: int | None = None, min_speed: float = 0.5, **config):
         if not isinstance(params, ParachuteParams):
             raise InvalidParameterError("params", params, "must be a ParachuteParams")
         self.params = params
@@ -95,7 +101,14 @@ class VortexAero(Aerodynamics):
                                         "must lie in (0, 1]")
         self.pressure_relaxation = pressure_relaxation
         self.min_speed = check_positive("min_speed", min_speed)
+        if flow_substeps is None:
+            flow_substeps = {"fast": 1, "paper": 10}.get(fidelity, 1)
+        if isinstance(flow_substeps, bool) or not isinstance(flow_substeps, (int, np.integer)) \
+                or flow_substeps < 1:
+            raise InvalidParameterError("flow_substeps", flow_substeps, "must be an integer >= 1")
+        self.flow_substeps = int(flow_substeps)
         self.flow: VortexFlow | None = None
+        self.last_flow_loads = None
         n = params.nodes_per_half
         # arc-length fractions of the two halves' nodes along the whole rod (end 2 -> end 1)
         self._f1 = 0.5 + 0.5 * np.linspace(0.0, 1.0, n)
@@ -137,6 +150,7 @@ class VortexAero(Aerodynamics):
         self.flow.start(kinematics.free_stream,
                         self._rotation_velocity(self.flow.nodes, kinematics.pitch_rate))
         self._w = np.array([*(-kinematics.free_stream), kinematics.pitch_rate])
+        self._last = (body, kinematics.free_stream.copy(), kinematics.pitch_rate)
         self._relaxed = None
         mass, _ = self.flow.added_mass()
         m = self.config.n_panels
@@ -146,8 +160,10 @@ class VortexAero(Aerodynamics):
     def advance(self, dt: float, kinematics: Kinematics) -> AeroLoads:
         kin = kinematics
         body = self._body(kin)
-        loads = self.flow.advance(dt, kin.free_stream, body_xy=body,
-                                  body_velocity=self._rotation_velocity(body, kin.pitch_rate))
+        loads = self._advance_flow(dt, body, kin.free_stream, kin.pitch_rate)
+        #: the flow's own loads of the last step (2D, per unit span, with the reaction;
+        #: the mean over the flow substeps)
+        self.last_flow_loads = loads
         # the canopy's velocity relative to the air, w = (V - wind, psi_dot), over the step
         w = np.array([*(-kin.free_stream), kin.pitch_rate])
         dwdt = (w - self._w) / dt
@@ -159,6 +175,30 @@ class VortexAero(Aerodynamics):
         dp = loads.pressure_jump - dp_unit @ dwdt
         return self._loads(kin, circ, dp, loads.n_vortices, dwdt, mass,
                            (loads.cd, loads.cl, loads.width))
+
+    def _advance_flow(self, dt, body, stream, rate):
+        """The flow's steps through one mechanics step; the mean of their loads."""
+        n = self.flow_substeps
+        body0, stream0, rate0 = self._last
+        self._last = (body, stream.copy(), rate)
+        if n == 1 or body0.shape != body.shape:
+            return self.flow.advance(dt, stream, body_xy=body,
+                                     body_velocity=self._rotation_velocity(body, rate))
+        total = None
+        for k in range(1, n + 1):
+            f = k / n
+            b = body0 + f * (body - body0)
+            r = rate0 + f * (rate - rate0)
+            loads = self.flow.advance(dt / n, stream0 + f * (stream - stream0), body_xy=b,
+                                      body_velocity=self._rotation_velocity(b, r))
+            part = (loads.force, loads.moment, loads.pressure_jump, loads.cd, loads.cl,
+                    loads.cm, loads.pressure_force, loads.pressure_moment)
+            total = list(part) if total is None else [a + p for a, p in
+                                                      zip(total, part, strict=True)]
+        mean = [a / n for a in total]
+        return replace(loads, force=mean[0], moment=float(mean[1]), pressure_jump=mean[2],
+                       cd=float(mean[3]), cl=float(mean[4]), cm=float(mean[5]),
+                       pressure_force=mean[6], pressure_moment=float(mean[7]))
 
     def _loads(self, kin, circ, dp2d, n_vortices, dwdt, mass=None, raw=None):
         shape = kin.shape

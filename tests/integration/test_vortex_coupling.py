@@ -106,3 +106,22 @@ def test_env_in_vortex_mode_is_reproducible_and_reports_the_flow():
     assert a.dtype == np.float32
     assert info["n_vortices"] > 10
     assert info["drag_coefficient_2d"] is not None
+
+
+@pytest.mark.slow
+def test_fast_and_paper_fidelity_agree():
+    # ten flow steps per mechanics step and 6000 vortices against one step and 1000: the
+    # flow is nearly converged in its time step
+    runs = {}
+    for fidelity in ("fast", "paper"):
+        sim = Simulator.paper(1, aero="vortex", aero_options={"fidelity": fidelity})
+        rows = []
+        for k in range(300):
+            st = sim.step(0.1)
+            if k % 50 == 49:
+                rows.append((st.drag_coefficient, st.pitch, st.canopy_velocity[1]))
+        runs[fidelity] = np.array(rows)
+    diff = np.abs(runs["fast"] - runs["paper"])
+    assert diff[:, 0].max() < 0.1 * np.abs(runs["paper"][:, 0]).max()
+    assert np.degrees(diff[:, 1].max()) < 0.05
+    assert diff[:, 2].max() < 0.02

@@ -1,0 +1,122 @@
+"""``parachute-replay``: the paper's simulations with and without FSI, written to a folder.
+
+    parachute-replay [--scenario paper1|paper2|all] [--seconds 10] [--fidelity fast|paper]
+                     [--out DIR] [--actions FILE]
+
+For each scenario it runs ``ParachuteDescent-v0`` open loop twice, in vortex mode (the
+fluid-structure interaction) and in lumped mode (the paper's comparison run without it,
+C_D = 1.5), with the cords at their rest length or the commands of ``--actions`` (CSV with
+columns t, a1, a2, held from each time to the next), and writes the figures of
+:mod:`parachute_env.replay.figures`, ``paperN_timeseries.csv``,
+``paperN_nofsi_timeseries.csv`` and ``paperN_summary.json``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import sys
+import time
+from pathlib import Path
+
+from .figures import FSI_TIME, SNAPSHOT_TIMES, make_figures
+from .run import COLUMNS, load_actions, run_scenario
+from .summary import summarize
+
+__all__ = ["main", "replay"]
+
+
+class _Progress:
+    """A one-line text progress bar on stderr (no dependency)."""
+
+    def __init__(self, total, label, stream=None, width=30):
+        self.total, self.label, self.width = max(1, total), label, width
+        self.stream = stream if stream is not None else sys.stderr
+        self.start = time.perf_counter()
+
+    def __call__(self, done):
+        frac = min(1.0, done / self.total)
+        bar = "#" * round(frac * self.width)
+        if len(bar) == getattr(self, "_shown", -1) and done < self.total:
+            return  # redraw only when the bar grows
+        self._shown = len(bar)
+        elapsed = time.perf_counter() - self.start
+        self.stream.write(f"\r{self.label:24s} [{bar:<{self.width}s}] {done}/{self.total} "
+                          f"{elapsed:6.1f} s")
+        if done >= self.total:
+            self.stream.write("\n")
+        self.stream.flush()
+
+
+def _write_csv(path, series):
+    with open(path, "w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(COLUMNS)
+        n = len(series["t"])
+        for i in range(n):
+            w.writerow([repr(float(series[c][i])) if c != "n_vortices" else int(series[c][i])
+                        for c in COLUMNS])
+
+
+def replay(scenario, seconds=10.0, fidelity="paper", out="replay", actions=None,
+           control_dt=0.1, progress=True) -> dict:
+    """Run one scenario with and without FSI and write its files into ``out``. Returns
+    {"files": [...], "summary": {...}, "runtime_s": float}."""
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    acts = None if actions is None else load_actions(actions)
+    n = round(seconds / control_dt)
+    t0 = time.perf_counter()
+    bar = _Progress(n, f"{scenario} with FSI") if progress else None
+    run = run_scenario(scenario, seconds, aero="vortex", fidelity=fidelity,
+                       control_dt=control_dt, actions=acts, snapshot_times=SNAPSHOT_TIMES,
+                       progress=bar, label="with FSI")
+    runtime = time.perf_counter() - t0
+    bar = _Progress(n, f"{scenario} without FSI") if progress else None
+    nofsi = run_scenario(scenario, seconds, aero="lumped", control_dt=control_dt,
+                         actions=acts, snapshot_times=SNAPSHOT_TIMES, progress=bar,
+                         label="without FSI")
+    files = make_figures(scenario, run, nofsi, out, seconds)
+    _write_csv(out / f"{scenario}_timeseries.csv", run.series)
+    _write_csv(out / f"{scenario}_nofsi_timeseries.csv", nofsi.series)
+    summary = {"scenario": scenario, "seconds": seconds, "fidelity": fidelity,
+               "control_dt": control_dt, "actions": None if actions is None else str(actions),
+               "runtime_with_fsi_s": runtime,
+               "with_fsi": summarize(run.series, run.failure),
+               "without_fsi": summarize(nofsi.series, nofsi.failure)}
+    for key, r in (("with_fsi", run), ("without_fsi", nofsi)):
+        snap = r.snapshots[FSI_TIME]
+        body = snap["body_shape"]
+        # the rim's depth below O along the canopy axis, and its half width (m)
+        summary[key]["shape"] = {"time": snap["time"],
+                                 "rim_depth": float(-0.5 * (body[0, 1] + body[-1, 1])),
+                                 "rim_half_width": float(0.5 * (body[-1, 0] - body[0, 0]))}
+    with open(out / f"{scenario}_summary.json", "w") as fh:
+        json.dump(summary, fh, indent=2)
+    files += [f"{scenario}_timeseries.csv", f"{scenario}_nofsi_timeseries.csv",
+              f"{scenario}_summary.json"]
+    return {"files": files, "summary": summary, "runtime_s": runtime}
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(prog="parachute-replay",
+                                     description=__doc__.splitlines()[0])
+    parser.add_argument("--scenario", choices=("paper1", "paper2", "all"), default="all")
+    parser.add_argument("--seconds", type=float, default=10.0, help="simulated time, s")
+    parser.add_argument("--fidelity", choices=("fast", "paper"), default="paper")
+    parser.add_argument("--out", default="replay", help="output folder")
+    parser.add_argument("--actions", default=None,
+                        help="CSV with columns t, a1, a2 (commands in [-1, 1])")
+    parser.add_argument("--quiet", action="store_true", help="no progress bar")
+    args = parser.parse_args(argv)
+    if not args.seconds > 0:
+        parser.error("--seconds must be > 0")
+    scenarios = ("paper1", "paper2") if args.scenario == "all" else (args.scenario,)
+    for sc in scenarios:
+        res = replay(sc, args.seconds, args.fidelity, args.out, args.actions,
+                     progress=not args.quiet)
+        s = res["summary"]["with_fsi"]
+        print(f"{sc}: {len(res['files'])} files in {args.out}; with FSI {res['runtime_s']:.1f} s"
+              f" of compute; failure: {s['failure']}")
+    return 0

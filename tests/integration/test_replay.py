@@ -1,0 +1,102 @@
+"""The replay command (parachute-replay): files, consistency of CSV and summary, recorded
+actions, determinism."""
+
+import csv
+import json
+
+import numpy as np
+import pytest
+
+from parachute_env.replay import main
+from parachute_env.replay.figures import FIGURES
+from parachute_env.replay.run import COLUMNS
+
+
+def read_csv(path):
+    with open(path, newline="") as fh:
+        rows = list(csv.DictReader(fh))
+    return {k: np.array([float(r[k]) for r in rows]) for k in rows[0]}
+
+
+def expected_files(scenario):
+    return (*FIGURES[scenario], f"{scenario}_timeseries.csv",
+            f"{scenario}_nofsi_timeseries.csv", f"{scenario}_summary.json")
+
+
+@pytest.fixture(scope="module")
+def short_run(tmp_path_factory):
+    out = tmp_path_factory.mktemp("replay")
+    assert main(["--scenario", "all", "--seconds", "2.5", "--fidelity", "fast", "--out",
+                 str(out), "--quiet"]) == 0
+    return out
+
+
+def test_cli_writes_every_file(short_run):
+    for scenario in ("paper1", "paper2"):
+        for name in expected_files(scenario):
+            path = short_run / name
+            assert path.is_file() and path.stat().st_size > 0, name
+
+
+def test_csv_columns_agree_with_the_summary(short_run):
+    series = read_csv(short_run / "paper1_timeseries.csv")
+    assert tuple(series) == COLUMNS
+    summary = json.loads((short_run / "paper1_summary.json").read_text())["with_fsi"]
+    t = series["t"]
+    assert t[0] == 0.0 and t[-1] == pytest.approx(2.5)
+    first = summary["windows"][0]
+    mask = (t > first["from"] + 1e-9) & (t <= first["to"] + 1e-9)
+    assert first["drag_coefficient_mean"] == pytest.approx(
+        series["drag_coefficient"][mask].mean(), rel=1e-12)
+    assert first["drag_coefficient_std"] == pytest.approx(
+        series["drag_coefficient"][mask].std(), rel=1e-9, abs=1e-12)
+    assert summary["vertical_velocity"]["2"] == pytest.approx(
+        np.interp(2.0, t, series["vertical_velocity"]), rel=1e-12)
+    assert summary["vertical_velocity"]["5"] is None  # not reached
+    late = t > 1.0
+    assert summary["drag_coefficient_peak"] == pytest.approx(
+        series["drag_coefficient"][late].max())
+    # the comparison run without FSI has the paper's constant C_D
+    nofsi = read_csv(short_run / "paper1_nofsi_timeseries.csv")
+    np.testing.assert_allclose(nofsi["drag_coefficient"], 1.5)
+
+
+def test_recorded_actions_drive_the_rest_lengths(tmp_path):
+    actions = tmp_path / "actions.csv"
+    actions.write_text("t,a1,a2\n0.0,1.0,-1.0\n1.5,0.0,0.0\n")
+    out = tmp_path / "out"
+    main(["--scenario", "paper1", "--seconds", "2.0", "--fidelity", "fast", "--out",
+          str(out), "--actions", str(actions), "--quiet"])
+    for name in ("paper1_timeseries.csv", "paper1_nofsi_timeseries.csv"):
+        s = read_csv(out / name)
+        t = s["t"]
+        # stroke 10 % of h0 = 40 m, rate 1 m/s: +-1 m after 1 s, back toward 40 m after 1.5 s
+        i1 = int(np.argmin(np.abs(t - 1.0)))
+        assert s["rest_length_1"][i1] == pytest.approx(41.0, abs=1e-9)
+        assert s["rest_length_2"][i1] == pytest.approx(39.0, abs=1e-9)
+        i2 = int(np.argmin(np.abs(t - 2.0)))
+        assert s["rest_length_1"][i2] == pytest.approx(41.0, abs=1e-9)  # 41.5 - 0.5
+        assert s["action_1"][i2] == 0.0 and s["action_1"][i1] == 1.0
+
+
+def test_replay_is_deterministic(tmp_path):
+    for k in (1, 2):
+        main(["--scenario", "paper1", "--seconds", "1.0", "--fidelity", "fast", "--out",
+              str(tmp_path / str(k)), "--quiet"])
+    a = (tmp_path / "1" / "paper1_timeseries.csv").read_bytes()
+    b = (tmp_path / "2" / "paper1_timeseries.csv").read_bytes()
+    assert a == b
+
+
+@pytest.mark.slow
+def test_full_paper_fidelity_run(tmp_path):
+    main(["--scenario", "all", "--seconds", "10", "--fidelity", "paper", "--out", str(tmp_path),
+          "--quiet"])
+    for scenario in ("paper1", "paper2"):
+        summary = json.loads((tmp_path / f"{scenario}_summary.json").read_text())
+        assert summary["with_fsi"]["failure"] is None
+        assert summary["with_fsi"]["duration"] == pytest.approx(10.0)
+        series = read_csv(tmp_path / f"{scenario}_timeseries.csv")
+        assert series["n_vortices"].max() > 1500
+        for name in expected_files(scenario):
+            assert (tmp_path / name).is_file()
