@@ -1,7 +1,7 @@
 """Train the SB3 PPO baseline on ParachuteDescent-v0.
 
 Run:  python train.py [--timesteps N] [--seed S] [--n-envs K] [--env-kwargs key=value ...]
-                      [--out DIR]
+                      [--out DIR] [--init-from RUN_DIR]
 
 Hyperparameters come from ``agents/hyperparams/ppo.yml`` (RL Zoo style); the options override
 them. The run folder (default ``runs/ppo_<seed>``) keeps config.yml (resolved config, seed,
@@ -49,6 +49,8 @@ def main(argv=None):
     parser.add_argument("--env-kwargs", nargs="*", default=None)
     parser.add_argument("--out", default=None)
     parser.add_argument("--eval-episodes", type=int, default=5)
+    parser.add_argument("--init-from", default=None,
+                        help="run folder to fine-tune from (model.zip, vecnormalize.pkl)")
     args = parser.parse_args(argv)
 
     from agents.controllers import PassiveController, PDController
@@ -65,7 +67,7 @@ def main(argv=None):
         progress = True
     except ImportError:
         progress = False
-    train(config, args.seed, run_dir, progress_bar=progress)
+    train(config, args.seed, run_dir, progress_bar=progress, init_from=args.init_from)
     learning_curve(run_dir, os.path.join(run_dir, "learning_curve.png"))
     policies = {"passive": PassiveController(), "PD": PDController(),
                 "PPO": PPOPolicy(run_dir)}

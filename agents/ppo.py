@@ -78,18 +78,29 @@ def build(config: dict, seed: int, run_dir: str):
     return model, venv, eval_env
 
 
-def train(config: dict, seed: int, run_dir: str, progress_bar: bool = True):
+def train(config: dict, seed: int, run_dir: str, progress_bar: bool = True,
+          init_from: str | None = None):
     """Train, saving config, command line, checkpoints, the best and final models and the
-    VecNormalize statistics into ``run_dir``. Returns the model."""
+    VecNormalize statistics into ``run_dir``. ``init_from``: a run folder whose weights and
+    normalization statistics to start from (fine-tuning). Returns the model."""
     from stable_baselines3.common.callbacks import CheckpointCallback, EvalCallback
     from stable_baselines3.common.vec_env import VecNormalize
 
     os.makedirs(run_dir, exist_ok=True)
     with open(os.path.join(run_dir, "config.yml"), "w") as f:
         command = " ".join(["python", *sys.argv])
-        yaml.safe_dump({"env_id": ENV_ID, "seed": seed, "command": command, **config}, f,
-                       sort_keys=False)
+        yaml.safe_dump({"env_id": ENV_ID, "seed": seed, "command": command,
+                        "init_from": init_from, **config}, f, sort_keys=False)
     model, venv, eval_env = build(config, seed, run_dir)
+    if init_from is not None:
+        import pickle
+
+        model.set_parameters(os.path.join(init_from, "model.zip"), device="cpu")
+        stats = os.path.join(init_from, "vecnormalize.pkl")
+        if isinstance(venv, VecNormalize) and os.path.exists(stats):
+            with open(stats, "rb") as f:
+                saved = pickle.load(f)
+            venv.obs_rms, venv.ret_rms = saved.obs_rms, saved.ret_rms
 
     class SyncNormalization(EvalCallback):
         def _on_step(self) -> bool:

@@ -21,8 +21,9 @@ this added mass and is not counted twice.
 become D = q kappa C_D,2D A_h (Eq. 28), F_L = q kappa C_L,2D A_v (Eq. 27) and
 M_fs = q kappa C_M,2D A_h c (Eq. 26), with q = rho_A |u|^2 / 2 and c the projected width;
 the added mass is scaled like the drag, by s = kappa A_h / c, in all directions; the pressure
-on the rod (Eq. 29) is s dp(s), without the acceleration pressure (the quasi-static rod
-carries no inertia of its own; the reaction is on the rigid body).
+on the rod (Eq. 29) is s dp(s), the flow's whole pressure jump, its acceleration pressure
+included: it balances the drag's pressure when the canopy decelerates, which keeps the
+quasi-static rod from being flattened by the drag alone when the cords unload.
 
 The loads are frozen during a step (``smooth = False``), as in the paper.
 """
@@ -59,10 +60,17 @@ class VortexAero(Aerodynamics):
     seed : int
         Seed used when no Generator is given.
     relaxation : float
-        Under-relaxation of the handed-over loads and pressure in (0, 1]: each step moves
-        them this fraction of the way to the new flow values (1: none). It filters the flow's
-        short spikes (vortices crossing the rod) with a time constant of about
-        dt / relaxation.
+        Under-relaxation of the handed-over force and moment in (0, 1]: each step moves them
+        this fraction of the way to the new flow values (1: none; default 0.5). It filters the
+        flow's short spikes (vortices crossing the rod) and damps a step-to-step oscillation
+        of the compensated loads in heavily loaded cases.
+    pressure_relaxation : float
+        The same for the pressure on the rod (default 0.05, a time constant of 2 s at
+        dt = 0.1 s): the pressure -> shape -> flow loop oscillates from step to step with
+        0.2 (docs/model.md, section 10).
+    acceleration_pressure : bool
+        Load the rod with the flow's whole pressure jump (default) or without the pressure
+        of the canopy's acceleration.
     flow_substeps : int or None
         Flow steps per mechanics step (the body's geometry, rotation rate and free stream
         interpolated linearly through the step; the loads handed over are their mean).
@@ -79,8 +87,9 @@ class VortexAero(Aerodynamics):
     smooth = False
 
     def __init__(self, params: ParachuteParams, fidelity: str = "fast", rng=None, seed: int = 0,
-                 relaxation: float = 1.0, pressure_relaxation: float = 0.05,
-                 flow_substeps: int | None = None, min_speed: float = 0.5, **config):
+                 relaxation: float = 0.5, pressure_relaxation: float = 0.05,
+                 flow_substeps: int | None = None, min_speed: float = 0.5,
+                 acceleration_pressure: bool = True, **config):
         if not isinstance(params, ParachuteParams):
             raise InvalidParameterError("params", params, "must be a ParachuteParams")
         self.params = params
@@ -107,6 +116,7 @@ class VortexAero(Aerodynamics):
                 or flow_substeps < 1:
             raise InvalidParameterError("flow_substeps", flow_substeps, "must be an integer >= 1")
         self.flow_substeps = int(flow_substeps)
+        self.acceleration_pressure = bool(acceleration_pressure)
         self.flow: VortexFlow | None = None
         self.last_flow_loads = None
         n = params.nodes_per_half
@@ -172,7 +182,8 @@ class VortexAero(Aerodynamics):
         mass = 0.5 * (mass + mass.T)
         # the flow's loads without their acceleration reaction (which the mechanics carries)
         circ = np.array([*loads.force, loads.moment]) + mass @ dwdt
-        dp = loads.pressure_jump - dp_unit @ dwdt
+        dp = loads.pressure_jump if self.acceleration_pressure \
+            else loads.pressure_jump - dp_unit @ dwdt
         return self._loads(kin, circ, dp, loads.n_vortices, dwdt, mass,
                            (loads.cd, loads.cl, loads.width))
 

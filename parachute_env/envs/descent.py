@@ -29,7 +29,7 @@ OBSERVATION_BOUNDS = (
     ("cargo_rel_vy", "m/s", -50.0, 50.0),
     ("rest_length_1", "m", 0.0, 100.0),
     ("rest_length_2", "m", 0.0, 100.0),
-    ("drag_coefficient", "-", 0.0, 10.0),
+    ("drag_coefficient", "-", -20.0, 20.0),
     ("lift_coefficient", "-", -10.0, 10.0),
 )
 
@@ -85,8 +85,12 @@ class ParachuteDescentEnv(gym.Env):
     | 7 | cargo velocity relative to the canopy, vertical | m/s | -50 | 50 |
     | 8 | rest length of cord 1 (actuator state) | m | 0 | 100 |
     | 9 | rest length of cord 2 | m | 0 | 100 |
-    | 10 | drag coefficient C_D (3D) | - | 0 | 10 |
+    | 10 | drag coefficient C_D (3D) | - | -20 | 20 |
     | 11 | lift coefficient C_L (3D) | - | -10 | 10 |
+
+    C_D and C_L are 1.5 and 0 in lumped mode. In vortex mode they vary with the flow; in the
+    first seconds from rest and when a canopy collapses they can leave the bounds, and are
+    clipped like every entry.
 
     ## Rewards
 

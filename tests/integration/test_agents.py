@@ -38,3 +38,10 @@ def test_evaluation_harness_writes_table_and_plot(tmp_path):
     assert table[0] == "| " + " | ".join(COLUMNS) + " |"
     assert len(table) == 2 + 2  # header, rule, passive, PD
     assert (tmp_path / "evaluation.csv").exists() and (tmp_path / "traces.png").exists()
+
+
+def test_evaluation_harness_passes_env_kwargs(tmp_path):
+    main(["--episodes", "1", "--scenarios", "paper1", "--out", str(tmp_path),
+          "--env-kwargs", "aero=vortex", "episode_seconds=2.0"])
+    rows = (tmp_path / "evaluation.csv").read_text().splitlines()
+    assert len(rows) == 3  # header, passive, PD

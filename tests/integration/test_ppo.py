@@ -54,3 +54,23 @@ def test_shipped_policy_loads_and_steps():
         action, _ = policy.predict(obs)
         obs, reward, *_ = env.step(action)
         assert np.all(np.isfinite(obs)) and np.isfinite(reward)
+
+
+@pytest.mark.skipif(not os.path.exists(os.path.join(PRETRAINED, "model.zip")),
+                    reason="no shipped policy")
+def test_fine_tuning_starts_from_the_given_run(tmp_path):
+    config = load_hyperparams(n_timesteps=128, n_envs=1, n_steps=128, batch_size=64,
+                              n_epochs=1, env_kwargs={"aero": "vortex", "episode_seconds": 2.0})
+    model = train(config, seed=4, run_dir=str(tmp_path), progress_bar=False,
+                  init_from=PRETRAINED)
+    saved = yaml.safe_load((tmp_path / "config.yml").read_text())
+    assert saved["init_from"] == PRETRAINED and saved["env_kwargs"]["aero"] == "vortex"
+    # one short update moves the weights only a little away from the shipped policy's
+    start = PPOPolicy(PRETRAINED).model.policy.state_dict()
+    tuned = model.policy.state_dict()
+    key = "mlp_extractor.policy_net.0.weight"
+    change = float((tuned[key] - start[key]).norm() / start[key].norm())
+    assert change < 0.05
+    # and the normalization statistics are the shipped ones, updated
+    norm = PPOPolicy(str(tmp_path)).norm
+    assert norm.obs_rms.count > PPOPolicy(PRETRAINED).norm.obs_rms.count
