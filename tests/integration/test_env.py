@@ -172,19 +172,23 @@ def test_runs_in_sb3_subproc_vec_env():
     vec.close()
 
 
-def test_soak_random_actions_across_scenarios():
+@pytest.mark.parametrize("aero", ["lumped", pytest.param("vortex", marks=pytest.mark.slow)])
+def test_soak_random_actions_across_scenarios(aero):
     import tracemalloc
 
     rng = np.random.default_rng(0)
-    envs = [ParachuteDescentEnv(scenario=s) for s in ("paper1", "paper2", "random")]
+    envs = [ParachuteDescentEnv(scenario=s, aero=aero) for s in ("paper1", "paper2", "random")]
     for k, env in enumerate(envs):
         env.reset(seed=k)
     tracemalloc.start()
     steps, memory = 0, []
     while steps < 10_000:
         for k, env in enumerate(envs):
-            obs, reward, terminated, truncated, _ = env.step(rng.uniform(-1, 1, 2))
+            obs, reward, terminated, truncated, info = env.step(rng.uniform(-1, 1, 2))
             assert np.all(np.isfinite(obs)) and math.isfinite(reward)
+            assert env.observation_space.contains(obs)
+            # the fast fidelity's vortex budget holds
+            assert info["n_vortices"] <= 1000
             if terminated or truncated:
                 env.reset(seed=steps + k)
             steps += 1

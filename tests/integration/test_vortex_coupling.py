@@ -125,3 +125,18 @@ def test_fast_and_paper_fidelity_agree():
     assert diff[:, 0].max() < 0.1 * np.abs(runs["paper"][:, 0]).max()
     assert np.degrees(diff[:, 1].max()) < 0.05
     assert diff[:, 2].max() < 0.02
+
+
+def test_start_from_rest_gives_zero_loads_and_the_flow_builds_up():
+    # no wind, canopy at rest: the loads are zero (not NaN), then grow as the system falls
+    sim = Simulator.paper(1, aero="vortex", cargo_velocity=(0.0, 0.0))
+    loads = sim.loads
+    assert loads.drag_area == 0.0 and loads.lift_area == 0.0 and loads.moment_volume == 0.0
+    assert np.all(loads.normal_load[0] == 0.0) and np.all(loads.normal_load[1] == 0.0)
+    assert loads.extras["n_vortices"] == 0
+    for _ in range(50):
+        st = sim.step(0.1)
+    assert st.aero["n_vortices"] > 50
+    assert sim.loads.drag_area > 0.0 and np.isfinite(st.drag_coefficient)
+    # a symmetric start stays nearly symmetric (the random walk breaks the symmetry slightly)
+    assert abs(st.pitch) < 1e-3 and abs(st.canopy_velocity[0]) < 1e-3
