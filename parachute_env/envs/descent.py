@@ -134,7 +134,8 @@ class ParachuteDescentEnv(gym.Env):
       Sec. IV, coupled as in :mod:`parachute_env.aero.vortex`; experimental: slower, and its
       coupling can fail in heavily loaded cases, which ends the episode with
       ``info["failure"]``; docs/model.md).
-    - ``fidelity``: "fast" (at most 1000 vortices) or "paper" (6000); vortex mode only.
+    - ``fidelity``: "fast" (at most 1000 vortices, one flow step per env step) or "paper"
+      (6000 vortices, ten flow steps per env step); vortex mode only.
     - ``render_mode``: "rgb_array" (uint8 H x W x 3, headless) or "human" (a matplotlib
       window); ``metadata["render_fps"]`` is 1 / control_dt.
 

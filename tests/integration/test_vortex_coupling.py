@@ -140,3 +140,17 @@ def test_start_from_rest_gives_zero_loads_and_the_flow_builds_up():
     assert sim.loads.drag_area > 0.0 and np.isfinite(st.drag_coefficient)
     # a symmetric start stays nearly symmetric (the random walk breaks the symmetry slightly)
     assert abs(st.pitch) < 1e-3 and abs(st.canopy_velocity[0]) < 1e-3
+
+
+def test_vortex_mode_renders_the_vortices_headless():
+    env = gym.make("ParachuteDescent-v0", aero="vortex", render_mode="rgb_array")
+    env.reset(seed=0)
+    for _ in range(10):
+        env.step(np.zeros(2, dtype=np.float32))
+    frame = env.render()
+    env.close()
+    assert frame.dtype == np.uint8 and frame.ndim == 3 and frame.shape[2] == 3
+    # the two colours of the vortices (red and blue from the "bwr" map) are in the picture
+    reds = np.sum((frame[..., 0] > 200) & (frame[..., 2] < 80))
+    blues = np.sum((frame[..., 2] > 200) & (frame[..., 0] < 80))
+    assert reds > 0 and blues > 0
