@@ -5,7 +5,7 @@ env_kwargs:
 seed: 0
 timesteps: 1001472
 command: python train.py --seed 0 --out runs/ppo_default
-aero: lumped (the vortex coupling is pending)
+trained_in: lumped aerodynamics (its vortex-mode results are in the README)
 training_wall_time: 19 min 58 s on this project's 2-core machine
 normalize: true
 n_envs: 2
