@@ -71,6 +71,11 @@ class VortexAero(Aerodynamics):
     acceleration_pressure : bool
         Load the rod with the flow's whole pressure jump (default) or without the pressure
         of the canopy's acceleration.
+    two_step_mean : bool
+        Hand over the mean of this step's and the last step's loads and pressure (before
+        the relaxation; default True): it has no gain at the step-to-step oscillation of the
+        pressure -> shape -> flow loop, which otherwise makes heavily loaded runs (paper
+        simulation 2) fail when the cords unload.
     flow_substeps : int or None
         Flow steps per mechanics step (the body's geometry, rotation rate and free stream
         interpolated linearly through the step; the loads handed over are their mean).
@@ -89,7 +94,7 @@ class VortexAero(Aerodynamics):
     def __init__(self, params: ParachuteParams, fidelity: str = "fast", rng=None, seed: int = 0,
                  relaxation: float = 0.5, pressure_relaxation: float = 0.05,
                  flow_substeps: int | None = None, min_speed: float = 0.5,
-                 acceleration_pressure: bool = True, **config):
+                 acceleration_pressure: bool = True, two_step_mean: bool = True, **config):
         if not isinstance(params, ParachuteParams):
             raise InvalidParameterError("params", params, "must be a ParachuteParams")
         self.params = params
@@ -117,6 +122,7 @@ class VortexAero(Aerodynamics):
             raise InvalidParameterError("flow_substeps", flow_substeps, "must be an integer >= 1")
         self.flow_substeps = int(flow_substeps)
         self.acceleration_pressure = bool(acceleration_pressure)
+        self.two_step_mean = bool(two_step_mean)
         self.flow: VortexFlow | None = None
         self.last_flow_loads = None
         n = params.nodes_per_half
@@ -162,6 +168,7 @@ class VortexAero(Aerodynamics):
         self._w = np.array([*(-kinematics.free_stream), kinematics.pitch_rate])
         self._last = (body, kinematics.free_stream.copy(), kinematics.pitch_rate)
         self._relaxed = None
+        self._last_new = None
         mass, _ = self.flow.added_mass()
         m = self.config.n_panels
         return self._loads(kinematics, np.zeros(3), np.zeros(m), 0, np.zeros(3),
@@ -234,6 +241,13 @@ class VortexAero(Aerodynamics):
         q1 = np.interp(self._f1, s_mid, dp)
         q2 = -np.interp(self._f2, s_mid, dp)
         new = np.concatenate([f3, [m3], q1, q2])
+        if self.two_step_mean:
+            # the mean of this step's and the last step's values: no gain at the step-to-step
+            # (period-2) oscillation of the pressure -> shape -> flow loop
+            last = getattr(self, "_last_new", None)
+            self._last_new = new
+            if last is not None and last.size == new.size:
+                new = 0.5 * (new + last)
         if self._relaxed is None:
             self._relaxed = new
         else:

@@ -19,7 +19,9 @@ def test_fixed_body_in_a_steady_stream_gets_the_standalone_solvers_loads():
     kin = Kinematics(time=0.0, shape=shape, previous_shape=shape, position=np.zeros(2),
                      velocity=np.array([0.4, -3.0]), pitch=0.1, pitch_rate=0.0,
                      wind=np.zeros(2))
-    aero = VortexAero(sim.params, relaxation=1.0, pressure_relaxation=1.0, seed=7)
+    # the coupling's filters off: its loads are then the flow's own, scaled to 3D
+    aero = VortexAero(sim.params, relaxation=1.0, pressure_relaxation=1.0, two_step_mean=False,
+                      seed=7)
     aero.reset(kin)
     body = VortexAero._body(kin)
     flow = VortexFlow(body, aero.config, rng=np.random.default_rng(7))
