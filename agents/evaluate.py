@@ -2,7 +2,9 @@
 
 Run:  python -m agents.evaluate [--episodes 20] [--scenarios paper1 paper2 random]
                                 [--out runs/evaluation] [--seed0 20000] [--policy RUN_DIR]
-                                [--env-kwargs aero=vortex ...]
+                                [--env-kwargs aero=lumped ...]
+
+The env runs with its defaults (vortex mode) unless ``--env-kwargs`` says otherwise.
 
 Writes ``evaluation.md`` and ``evaluation.csv`` (one row per controller and scenario: mean
 return, RMS pitch, RMS swing, peak |pitch| after 10 s, actuator travel, failures) and

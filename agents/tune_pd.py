@@ -2,7 +2,8 @@
 
 Run:  python -m agents.tune_pd [--candidates 80] [--seeds 1000 ... 1007] [--scenario random]
 
-Minimizes RMS pitch + RMS swing (rad) plus 1 per failed episode over the given seeds, with
+Runs in lumped mode. Minimizes RMS pitch + RMS swing (rad) plus 1 per failed episode over
+the given seeds, with
 gains drawn uniformly in [-10, 10]^4 from a seeded Generator. Prints the best gains; they are
 ``agents.controllers.DEFAULT_PD_GAINS``.
 """
@@ -20,7 +21,8 @@ from .evaluate import run_episode
 def objective(gains, scenario, seeds) -> float:
     total = 0.0
     for seed in seeds:
-        run = run_episode(PDController(gains), scenario, seed)
+        # tuned in lumped mode (DEFAULT_PD_GAINS); the env's default is the vortex mode
+        run = run_episode(PDController(gains), scenario, seed, {"aero": "lumped"})
         total += (np.sqrt(np.mean(run["pitch"] ** 2)) + np.sqrt(np.mean(run["swing"] ** 2))
                   + float(run["failed"]))
     return total / len(seeds)

@@ -5,6 +5,16 @@ Properties": an inextensible elastic rod (the canopy's cross-section), two elast
 a cargo, coupled to the air by lumped drag or by a 2D discrete vortex method.
 """
 
+import os as _os
+
+if "NUMBA_THREADING_LAYER" not in _os.environ:
+    # the parallel kernels must survive a fork (gymnasium's AsyncVectorEnv forks workers on
+    # Linux): GNU OpenMP, numba's usual choice there, is not fork-safe. "forksafe" picks TBB
+    # if installed, else numba's own workqueue (as fast here). NUMBA_THREADING_LAYER wins.
+    import numba as _numba
+
+    _numba.config.THREADING_LAYER = "forksafe"
+
 from .errors import ConvergenceError, InvalidParameterError, ParachuteError, SimulationError
 from .params import InitialState, ParachuteParams, SolverOptions, paper_initial_state, paper_params
 

@@ -96,8 +96,9 @@ class ParachuteDescentEnv(gym.Env):
 
     r = -(w_p (psi/0.2)^2 + w_pr (psi'/0.4)^2 + w_s (swing/0.2)^2 + w_sr (swing'/0.4)^2
     + w_e |a|^2), angles in rad and rates in rad/s: a step with a 6 deg pitch and a 6 deg
-    swing (and no rates or action) earns -0.55; the random scenario with the risers held
-    averages -0.3 to -1.1 a step, paper simulation 1 -0.03, simulation 2 -3.7. Default
+    swing (and no rates or action) earns -0.55. With the risers held, the random scenario
+    averages -0.3 to -1.1 a step in lumped mode and about -1.7 in vortex mode, paper
+    simulation 1 -0.03 in both, simulation 2 -3.7 and -2.4. Default
     weights
     ``{"pitch": 1, "pitch_rate": 0.5, "swing": 1, "swing_rate": 0.5, "effort": 0.1}``. Each
     term is in ``info`` as ``reward_<name>``. A physical failure ends the episode with the
@@ -125,15 +126,16 @@ class ParachuteDescentEnv(gym.Env):
 
     ## Arguments
 
-    ``gymnasium.make("ParachuteDescent-v0", scenario="paper1", aero="lumped",
+    ``gymnasium.make("ParachuteDescent-v0", scenario="paper1", aero="vortex",
     fidelity="fast", control_dt=0.1, episode_seconds=30.0, reward_weights=None,
     actuator_stroke=0.1, actuator_rate=1.0, cord_strain_limit=10.0, failure_penalty=10.0,
     render_mode=None)``
 
-    - ``aero``: "lumped" (C_D = 1.5, Eq. 17; default) or "vortex" (the 2D vortex method,
-      Sec. IV, coupled as in :mod:`parachute_env.aero.vortex`; experimental: slower, and its
-      coupling can fail in heavily loaded cases, which ends the episode with
-      ``info["failure"]``; docs/model.md).
+    - ``aero``: "vortex" (default: the 2D vortex method of Sec. IV coupled to the rod,
+      :mod:`parachute_env.aero.vortex`, docs/model.md section 10; about 10 times slower than
+      lumped, and a quarter of the random scenario's episodes end with an inverted canopy)
+      or "lumped" (C_D = 1.5, Eq. 17: the paper's run without fluid-structure interaction,
+      about 4000 steps/s).
     - ``fidelity``: "fast" (at most 1000 vortices, one flow step per env step) or "paper"
       (6000 vortices, ten flow steps per env step); vortex mode only.
     - ``render_mode``: "rgb_array" (uint8 H x W x 3, headless) or "human" (a matplotlib
@@ -141,12 +143,12 @@ class ParachuteDescentEnv(gym.Env):
 
     ## Version History
 
-    - v0: first version; lumped aerodynamics by default, the vortex coupling experimental.
+    - v0: first version; vortex aerodynamics by default, lumped as an option.
     """
 
     metadata: ClassVar[dict] = {"render_modes": ["rgb_array", "human"], "render_fps": 10}
 
-    def __init__(self, scenario: str = "paper1", aero: str = "lumped", fidelity: str = "fast",
+    def __init__(self, scenario: str = "paper1", aero: str = "vortex", fidelity: str = "fast",
                  control_dt: float = 0.1, episode_seconds: float = 30.0,
                  reward_weights: dict | None = None, actuator_stroke: float = 0.1,
                  actuator_rate: float = 1.0, cord_strain_limit: float = 10.0,

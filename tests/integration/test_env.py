@@ -35,10 +35,11 @@ def test_sb3_env_checker_passes_without_warnings(recwarn):
     assert not ours, [str(w.message) for w in ours]
 
 
+@pytest.mark.parametrize("aero", ["vortex", "lumped"])
 @pytest.mark.parametrize("scenario", ["paper1", "paper2", "random"])
-def test_same_seed_and_actions_give_identical_trajectories(scenario):
+def test_same_seed_and_actions_give_identical_trajectories(scenario, aero):
     def rollout(seed):
-        env = ParachuteDescentEnv(scenario=scenario)
+        env = ParachuteDescentEnv(scenario=scenario, aero=aero)
         obs, _ = env.reset(seed=seed)
         rng = np.random.default_rng(5)
         out = [obs]
