@@ -7,16 +7,30 @@ a cargo, coupled to the air by lumped drag or by a 2D discrete vortex method.
 
 import os as _os
 
-if "NUMBA_THREADING_LAYER" not in _os.environ:
-    # the parallel kernels must survive a fork (gymnasium's AsyncVectorEnv forks workers on
-    # Linux): GNU OpenMP, numba's usual choice there, is not fork-safe. "forksafe" picks TBB
-    # if installed, else numba's own workqueue (as fast here). NUMBA_THREADING_LAYER wins.
-    import numba as _numba
-
-    _numba.config.THREADING_LAYER = "forksafe"
+import numba as _numba
 
 from .errors import ConvergenceError, InvalidParameterError, ParachuteError, SimulationError
 from .params import InitialState, ParachuteParams, SolverOptions, paper_initial_state, paper_params
+
+
+def _wide_vectors():
+    """Let LLVM use 512-bit vectors where the CPU has AVX-512 (it prefers 256-bit ones by
+    default): the all-pairs Biot-Savart kernel, bound by fp64 division, runs 1.4 times faster
+    (benchmarks/bench_flow.py). NUMBA_CPU_FEATURES or NUMBA_CPU_NAME, if set, win."""
+    if "NUMBA_CPU_FEATURES" in _os.environ or "NUMBA_CPU_NAME" in _os.environ:
+        return
+    try:
+        import llvmlite.binding as llvm
+
+        features = llvm.get_host_cpu_features()
+        if features.get("avx512f") and _numba.config.CPU_FEATURES is None:
+            _numba.config.CPU_FEATURES = features.flatten() + ",-prefer-256-bit"
+    except Exception:  # pragma: no cover - an llvmlite without the query: keep the defaults
+        return
+
+
+# before any kernel is compiled (they compile at their first call, or load from the cache)
+_wide_vectors()
 
 __version__ = "0.1.0"
 

@@ -153,8 +153,11 @@ def test_pickles_and_runs_in_vector_envs():
     a = env.step(np.zeros(2))[0]
     b = clone.step(np.zeros(2))[0]
     np.testing.assert_array_equal(a, b)
-    vec = gym.vector.AsyncVectorEnv([lambda: gym.make("ParachuteDescent-v0",
-                                                      scenario="random")] * 2)
+    # numba's GNU OpenMP layer is not fork-safe once used in this process (README): the
+    # workers start from a fresh interpreter; "parachute_env:..." imports the package there
+    vec = gym.vector.AsyncVectorEnv([lambda: gym.make("parachute_env:ParachuteDescent-v0",
+                                                      scenario="random")] * 2,
+                                    context="spawn")
     obs, _ = vec.reset(seed=[1, 2])
     for _ in range(5):
         obs, *_ = vec.step(np.zeros((2, 2), dtype=np.float32))
