@@ -116,7 +116,8 @@ class Simulator:
         Initial condition; the cargo position is relative to O. Default: the paper's
         simulation 1.
     aero : str or Aerodynamics
-        ``"lumped"`` (Eq. 17) or a model instance (the vortex coupling is pending).
+        ``"lumped"`` (Eq. 17), ``"vortex"`` (Sec. IV, :mod:`parachute_env.aero.vortex`) or a
+        model instance.
     options : SolverOptions, optional
         Tolerances of the ODE and the shape iteration.
     aero_options : dict, optional
