@@ -12,7 +12,12 @@ class Renderer:
     """Draws a :class:`parachute_env.simulator.SimState` into an RGB array or a window."""
 
     def __init__(self, size=(480, 480), human=False):
-        import matplotlib
+        try:
+            import matplotlib
+        except ImportError:
+            from ..errors import ParachuteError
+
+            raise ParachuteError("rendering needs matplotlib: pip install -e '.[plot]'") from None
 
         if not human:
             matplotlib.use("Agg", force=False)

@@ -20,7 +20,7 @@ import sys
 import time
 from pathlib import Path
 
-from .figures import FSI_TIME, SNAPSHOT_TIMES, make_figures
+from .figures import FSI_TIME, SNAPSHOT_TIMES, make_figures, require_matplotlib
 from .run import COLUMNS, load_actions, run_scenario
 from .summary import summarize
 
@@ -63,6 +63,7 @@ def replay(scenario, seconds=10.0, fidelity="paper", out="replay", actions=None,
            control_dt=0.1, progress=True) -> dict:
     """Run one scenario with and without FSI and write its files into ``out``. Returns
     {"files": [...], "summary": {...}, "runtime_s": float}."""
+    require_matplotlib()  # before the runs, not after them
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     acts = None if actions is None else load_actions(actions)

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["FIGURES", "make_figures"]
+__all__ = ["FIGURES", "make_figures", "require_matplotlib"]
 
 #: file names per scenario
 FIGURES = {
@@ -138,8 +138,20 @@ def _vorticity(path, snap, asked, title):
     _save(fig, path)
 
 
+def require_matplotlib():
+    """Raise ParachuteError, with the install command, if matplotlib is missing."""
+    try:
+        import matplotlib  # noqa: F401
+    except ImportError:
+        from ..errors import ParachuteError
+
+        raise ParachuteError("the replay's figures need matplotlib: "
+                             "pip install -e '.[plot]'") from None
+
+
 def make_figures(scenario, run, nofsi, out, seconds):
     """Write the scenario's figures (``FIGURES[scenario]``) into the folder ``out``."""
+    require_matplotlib()
     out.mkdir(parents=True, exist_ok=True)
     title = {"paper1": "Simulation 1", "paper2": "Simulation 2"}[scenario]
     written = []
