@@ -20,6 +20,7 @@ import sys
 import time
 from pathlib import Path
 
+from ..errors import ParachuteError
 from .figures import FSI_TIME, SNAPSHOT_TIMES, make_figures, require_matplotlib
 from .run import COLUMNS, load_actions, run_scenario
 from .summary import summarize
@@ -115,8 +116,11 @@ def main(argv=None) -> int:
         parser.error("--seconds must be > 0")
     scenarios = ("paper1", "paper2") if args.scenario == "all" else (args.scenario,)
     for sc in scenarios:
-        res = replay(sc, args.seconds, args.fidelity, args.out, args.actions,
-                     progress=not args.quiet)
+        try:
+            res = replay(sc, args.seconds, args.fidelity, args.out, args.actions,
+                         progress=not args.quiet)
+        except ParachuteError as exc:
+            parser.exit(2, f"parachute-replay: error: {exc}\n")
         s = res["summary"]["with_fsi"]
         print(f"{sc}: {len(res['files'])} files in {args.out}; with FSI {res['runtime_s']:.1f} s"
               f" of compute; failure: {s['failure']}")

@@ -100,3 +100,14 @@ def test_full_paper_fidelity_run(tmp_path):
         assert series["n_vortices"].max() > 1500
         for name in expected_files(scenario):
             assert (tmp_path / name).is_file()
+
+
+def test_a_bad_actions_file_is_a_clear_error(tmp_path, capsys):
+    bad = tmp_path / "actions.csv"
+    bad.write_text("time,left,right\n0,1,1\n")
+    with pytest.raises(SystemExit) as exc:
+        main(["--scenario", "paper1", "--seconds", "0.5", "--out", str(tmp_path / "o"),
+              "--actions", str(bad), "--quiet"])
+    assert exc.value.code == 2
+    err = capsys.readouterr().err
+    assert "actions" in err and "t" in err and "a1" in err
