@@ -209,3 +209,16 @@ def test_custom_aerodynamic_model_plugs_in_through_the_interface():
         sim.step(0.1)
     np.testing.assert_allclose(sim.momentum(), p0, atol=1e-9 * params.cargo_mass)
     assert sim.energy()["work_aero"] != 0.0
+
+
+@pytest.mark.parametrize("aero", ["lumped", "vortex"])
+def test_command_line_table(aero, capsys):
+    from parachute_env.__main__ import main
+
+    main(["--seconds", "1", "--every", "0.5", "--aero", aero])
+    lines = capsys.readouterr().out.splitlines()
+    assert len(lines) == 2 + 3  # title, header, t = 0, 0.5, 1
+    columns = len(lines[1].split("(")) - 1
+    assert columns >= 8
+    if aero == "vortex":
+        assert "vortices" in lines[1] and int(lines[-1].split()[-1]) > 0
