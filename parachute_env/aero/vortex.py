@@ -82,8 +82,11 @@ class VortexAero(Aerodynamics):
         Default: 1 for "fast", 10 for "paper" (about 6000 vortices after 30 s, the paper's
         count).
     min_speed : float
-        The coefficients reported (not the loads) use a dynamic pressure of at least
-        rho_A min_speed^2 / 2, m/s, so that they stay finite when the canopy starts from rest.
+        The coefficients use a dynamic pressure of at least rho_A min_speed^2 / 2 (min_speed
+        in m/s, default 0.05), so that they stay finite when the canopy starts from rest.
+        The loads are handed over as these coefficients, so below min_speed the applied
+        circulatory loads are scaled down by (|V - wind| / min_speed)^2 (negligible: the
+        dynamic pressure there is below 1/900 of that at 1.5 m/s).
     **config
         Other :class:`parachute_env.flow.FlowConfig` fields (``n_panels``, ``core_size``...).
     """
@@ -93,7 +96,7 @@ class VortexAero(Aerodynamics):
 
     def __init__(self, params: ParachuteParams, fidelity: str = "fast", rng=None, seed: int = 0,
                  relaxation: float = 0.5, pressure_relaxation: float = 0.05,
-                 flow_substeps: int | None = None, min_speed: float = 0.5,
+                 flow_substeps: int | None = None, min_speed: float = 0.05,
                  acceleration_pressure: bool = True, two_step_mean: bool = True, **config):
         if not isinstance(params, ParachuteParams):
             raise InvalidParameterError("params", params, "must be a ParachuteParams")
@@ -130,6 +133,7 @@ class VortexAero(Aerodynamics):
         self._f1 = 0.5 + 0.5 * np.linspace(0.0, 1.0, n)
         self._f2 = 0.5 - 0.5 * np.linspace(0.0, 1.0, n)
         self._relaxed = None
+        self._last_new = None
 
     def added_mass(self, shape: CanopyShape) -> tuple[float, float]:
         # the air's inertia is the flow's added-mass tensor (AeroLoads.added_mass)
@@ -191,8 +195,7 @@ class VortexAero(Aerodynamics):
         circ = np.array([*loads.force, loads.moment]) + mass @ dwdt
         dp = loads.pressure_jump if self.acceleration_pressure \
             else loads.pressure_jump - dp_unit @ dwdt
-        return self._loads(kin, circ, dp, loads.n_vortices, dwdt, mass,
-                           (loads.cd, loads.cl, loads.width))
+        return self._loads(kin, circ, dp, loads.n_vortices, dwdt, mass, (loads.cd, loads.cl))
 
     def _advance_flow(self, dt, body, stream, rate):
         """The flow's steps through one mechanics step; the mean of their loads."""
@@ -244,7 +247,7 @@ class VortexAero(Aerodynamics):
         if self.two_step_mean:
             # the mean of this step's and the last step's values: no gain at the step-to-step
             # (period-2) oscillation of the pressure -> shape -> flow loop
-            last = getattr(self, "_last_new", None)
+            last = self._last_new
             self._last_new = new
             if last is not None and last.size == new.size:
                 new = 0.5 * (new + last)

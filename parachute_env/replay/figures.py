@@ -138,6 +138,18 @@ def _vorticity(path, snap, asked, title):
     _save(fig, path)
 
 
+def _with_without(path, t, y, t0, y0, ylabel, title, seconds):
+    """A time series with FSI (solid) and without (dashed, C_D = 1.5)."""
+    fig, ax = _figure()
+    ax.plot(t, y, "-", color="tab:blue", label="with FSI")
+    ax.plot(t0, y0, "--", color="tab:orange", label="without FSI (C_D = 1.5)")
+    ax.set_ylabel(ylabel)
+    ax.set_title(title, fontsize=10)
+    ax.legend(fontsize=8)
+    _time_axis(ax, seconds)
+    _save(fig, path)
+
+
 def require_matplotlib():
     """Raise ParachuteError, with the install command, if matplotlib is missing."""
     try:
@@ -177,15 +189,9 @@ def make_figures(scenario, run, nofsi, out, seconds):
         for name, t in zip(("fig04_vorticity_5.08s.png", "fig05_vorticity_7.58s.png"),
                            VORTICITY_TIMES, strict=True):
             _vorticity(path(name), run.snapshots[t], t, title)
-        fig, ax = _figure()
-        ax.plot(s["t"], s["vertical_velocity"], "-", color="tab:blue", label="with FSI")
-        ax.plot(s0["t"], s0["vertical_velocity"], "--", color="tab:orange",
-                label="without FSI (C_D = 1.5)")
-        ax.set_ylabel("canopy vertical velocity (m/s)")
-        ax.set_title(f"{title}: vertical velocity of O", fontsize=10)
-        ax.legend(fontsize=8)
-        _time_axis(ax, seconds)
-        _save(fig, path("fig06_vertical_velocity.png"))
+        _with_without(path("fig06_vertical_velocity.png"), s["t"], s["vertical_velocity"],
+                      s0["t"], s0["vertical_velocity"], "canopy vertical velocity (m/s)",
+                      f"{title}: vertical velocity of O", seconds)
         _shapes(path("fig07_rod_shapes.png"), run, nofsi, title)
         _pressure(path("fig09_pressure.png"), run, title)
         fig, ax = _figure((6.4, 3.6))
@@ -195,15 +201,9 @@ def make_figures(scenario, run, nofsi, out, seconds):
             ax.plot(b[:, 0], b[:, 1], style, lw=2, label=f"{lab}, {_when(snap, FSI_TIME)}")
         _shape_axes(ax, f"{title}: rod shape with and without FSI (body frame)")
         _save(fig, path("fig11_shape_with_without_fsi.png"))
-        fig, ax = _figure()
-        ax.plot(s["t"], np.degrees(s["pitch"]), "-", color="tab:blue", label="with FSI")
-        ax.plot(s0["t"], np.degrees(s0["pitch"]), "--", color="tab:orange",
-                label="without FSI")
-        ax.set_ylabel("pitch angle psi (deg)")
-        ax.set_title(f"{title}: pitch angle", fontsize=10)
-        ax.legend(fontsize=8)
-        _time_axis(ax, seconds)
-        _save(fig, path("fig12_pitch_angle.png"))
+        _with_without(path("fig12_pitch_angle.png"), s["t"], np.degrees(s["pitch"]),
+                      s0["t"], np.degrees(s0["pitch"]), "pitch angle psi (deg)",
+                      f"{title}: pitch angle", seconds)
     else:
         _state(path("fig02_initial_state.png"), run.snapshots[0.0], f"{title}: initial state")
         _shapes(path("fig08_rod_shapes.png"), run, nofsi, title)

@@ -90,11 +90,11 @@ def run_scenario(scenario: str, seconds: float, aero: str = "vortex", fidelity: 
     pending = sorted(float(t) for t in snapshot_times)
     n_steps = env.max_steps
     a = np.zeros(2)
-    _record(env, rows, a, run, pending, n_steps)
+    _record(env, rows, a, run, pending)
     for k in range(n_steps):
         a = np.asarray(_action_at(k * control_dt, times, commands), dtype=np.float32)
         _, _, terminated, truncated, info = env.step(a)
-        _record(env, rows, a, run, pending, n_steps)
+        _record(env, rows, a, run, pending)
         if progress is not None:
             progress(k + 1)
         if terminated:
@@ -110,7 +110,7 @@ def run_scenario(scenario: str, seconds: float, aero: str = "vortex", fidelity: 
     return run
 
 
-def _record(env, rows, action, run, pending, n_steps):
+def _record(env, rows, action, run, pending):
     st = env.unwrapped.sim.state
     angles = env.unwrapped._angles(st)
     rows.append({

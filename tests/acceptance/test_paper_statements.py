@@ -69,7 +69,7 @@ def test_cd_is_about_1_to_1_2_near_4_s(sim1):
     assert 0.9 < cd[np.argmin(np.abs(t - 4.0))] < 1.3
 
 
-@pytest.mark.xfail(strict=True, reason="disagreement: our C_D peaks near 3 s "
+@pytest.mark.xfail(strict=True, reason="disagreement: our C_D peaks near 2 s "
                    "(docs/paper-comparison.md)")
 def test_cd_peaks_near_5_s(sim1):
     assert 4.5 < sim1[2]["drag_coefficient_peak_time"] < 5.5
