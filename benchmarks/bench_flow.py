@@ -4,9 +4,10 @@ Run:  python benchmarks/bench_flow.py [--json]
 
 Prints the wall time of one ``VortexFlow.advance`` for a flat plate normal to the stream
 with N = 500, 1000 and 6000 free vortices (the wake is grown first, then held at N by the
-``max_vortices`` budget), and the rate of the all-pairs Biot-Savart kernel in pair
-interactions per second at N = 6000 (numba threads: all cores). With ``--json`` the last line
-is a JSON object with the key ``interactions_per_second``.
+``max_vortices`` budget), the same at N = 6000 with the multi-rate sums of the env's paper
+fidelity (``slow_interval=10``, averaged over whole intervals), and the rate of the all-pairs
+Biot-Savart kernel in pair interactions per second at N = 6000 (numba threads: all cores).
+With ``--json`` the last line is a JSON object with the key ``interactions_per_second``.
 """
 
 from __future__ import annotations
@@ -39,10 +40,11 @@ def _timed(fn):
     return time.perf_counter() - t
 
 
-def step_time(n, steps=30):
+def step_time(n, steps=30, slow_interval=1):
     """Time per step with a wake of n vortices (random, behind the plate, zero net
     circulation), held below the far-field and merging distances."""
-    cfg = FlowConfig(max_vortices=n + 2 * steps + 10, merge_distance=40.0, far_distance=50.0)
+    cfg = FlowConfig(max_vortices=n + 2 * steps + 10, merge_distance=40.0, far_distance=50.0,
+                     slow_interval=slow_interval)
     flow = VortexFlow(PLATE, cfg)
     rng = np.random.default_rng(1)
     x = rng.uniform(0.5, 20.0, n)
@@ -72,6 +74,9 @@ def main():
         t, count = step_time(n)
         steps[n] = t
         print(f"flow step, N = {count:5d}: {t * 1e3:7.2f} ms")
+    t, count = step_time(6000, steps=30, slow_interval=10)
+    steps["6000_multi_rate"] = t
+    print(f"flow step, N = {count:5d}, multi-rate (slow_interval 10): {t * 1e3:7.2f} ms")
     if args.json:
         print(json.dumps({"interactions_per_second": rate,
                           "step_ms": {str(k): v * 1e3 for k, v in steps.items()}}))

@@ -79,8 +79,14 @@ class VortexAero(Aerodynamics):
     flow_substeps : int or None
         Flow steps per mechanics step (the body's geometry, rotation rate and free stream
         interpolated linearly through the step; the loads handed over are their mean).
-        Default: 1 for "fast", 10 for "paper" (about 6000 vortices after 30 s, the paper's
-        count).
+        Overrides ``flow_dt``.
+    flow_dt : float or None
+        The longest flow step, s: each mechanics step of dt takes ceil(dt / flow_dt) flow
+        steps. Default: None (one flow step per mechanics step) for "fast", 0.01 s for
+        "paper" (about 6000 vortices after 30 s, the paper's count). With several flow
+        steps per 0.1 s the flow is multi-rate (``FlowConfig.slow_interval``, default
+        0.1 s / flow_dt): the vortex-vortex sum is evaluated every 0.1 s, the rest every
+        flow step.
     min_speed : float
         The coefficients use a dynamic pressure of at least rho_A min_speed^2 / 2 (min_speed
         in m/s, default 0.05), so that they stay finite when the canopy starts from rest.
@@ -96,12 +102,25 @@ class VortexAero(Aerodynamics):
 
     def __init__(self, params: ParachuteParams, fidelity: str = "fast", rng=None, seed: int = 0,
                  relaxation: float = 0.5, pressure_relaxation: float = 0.05,
-                 flow_substeps: int | None = None, min_speed: float = 0.05,
+                 flow_substeps: int | None = None, flow_dt: float | None = None,
+                 min_speed: float = 0.05,
                  acceleration_pressure: bool = True, two_step_mean: bool = True, **config):
         if not isinstance(params, ParachuteParams):
             raise InvalidParameterError("params", params, "must be a ParachuteParams")
         self.params = params
         self.fidelity = fidelity
+        if flow_substeps is not None and (isinstance(flow_substeps, bool) or not isinstance(
+                flow_substeps, (int, np.integer)) or flow_substeps < 1):
+            raise InvalidParameterError("flow_substeps", flow_substeps, "must be an integer >= 1")
+        self.flow_substeps = None if flow_substeps is None else int(flow_substeps)
+        if flow_dt is None and flow_substeps is None:
+            flow_dt = {"paper": 0.01}.get(fidelity)
+        self.flow_dt = None if flow_dt is None else check_positive("flow_dt", flow_dt)
+        if self.flow_substeps is not None:
+            config.setdefault("slow_interval", self.flow_substeps)
+        elif self.flow_dt is not None:
+            # multi-rate flow: the vortex-vortex sum every 0.1 s (the fast fidelity's step)
+            config.setdefault("slow_interval", max(1, round(0.1 / self.flow_dt)))
         self.config = FlowConfig.fidelity(fidelity, density=params.air_density,
                                           viscosity=params.kinematic_viscosity, **config)
         if rng is not None and not isinstance(rng, np.random.Generator):
@@ -118,12 +137,6 @@ class VortexAero(Aerodynamics):
                                         "must lie in (0, 1]")
         self.pressure_relaxation = pressure_relaxation
         self.min_speed = check_positive("min_speed", min_speed)
-        if flow_substeps is None:
-            flow_substeps = {"fast": 1, "paper": 10}.get(fidelity, 1)
-        if isinstance(flow_substeps, bool) or not isinstance(flow_substeps, (int, np.integer)) \
-                or flow_substeps < 1:
-            raise InvalidParameterError("flow_substeps", flow_substeps, "must be an integer >= 1")
-        self.flow_substeps = int(flow_substeps)
         self.acceleration_pressure = bool(acceleration_pressure)
         self.two_step_mean = bool(two_step_mean)
         self.flow: VortexFlow | None = None
@@ -200,6 +213,8 @@ class VortexAero(Aerodynamics):
     def _advance_flow(self, dt, body, stream, rate):
         """The flow's steps through one mechanics step; the mean of their loads."""
         n = self.flow_substeps
+        if n is None:
+            n = 1 if self.flow_dt is None else max(1, math.ceil(dt / self.flow_dt - 1e-9))
         body0, stream0, rate0 = self._last
         self._last = (body, stream.copy(), rate)
         if n == 1 or body0.shape != body.shape:

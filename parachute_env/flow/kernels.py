@@ -67,6 +67,60 @@ def blob_self_velocity(vx, vy, gam, delta2):
     return blob_velocity_on_points(vx, vy, vx, vy, gam, delta2)
 
 
+@njit(parallel=True, fastmath=True, cache=True)
+def blob_self_velocity_rate(vx, vy, vu, vv, gam, delta2):
+    """Time derivative (du/dt, dv/dt) of the velocity that the blobs induce on each other
+    (``blob_self_velocity``) when they move with velocities (vu, vv): for each pair,
+    d/dt [e_z x r / (|r|^2 + delta^2)] with dr/dt the relative velocity."""
+    n = vx.shape[0]
+    half = n // 2
+    du = np.empty(n)
+    dv = np.empty(n)
+    for i in prange(n):
+        xi = vx[i]
+        yi = vy[i]
+        ui = vu[i]
+        wi = vv[i]
+        su = 0.0
+        sv = 0.0
+        for jj in range(half):
+            # two blobs at a time share one division
+            a = 2 * jj
+            b = a + 1
+            dxa = xi - vx[a]
+            dya = yi - vy[a]
+            dxb = xi - vx[b]
+            dyb = yi - vy[b]
+            ra = dxa * dxa + dya * dya + delta2
+            rb = dxb * dxb + dyb * dyb + delta2
+            inv = 1.0 / (ra * rb)
+            ia = rb * inv
+            ib = ra * inv
+            rua = ui - vu[a]
+            rva = wi - vv[a]
+            rub = ui - vu[b]
+            rvb = wi - vv[b]
+            fa = gam[a] * ia
+            fb = gam[b] * ib
+            dota = 2.0 * (dxa * rua + dya * rva) * ia
+            dotb = 2.0 * (dxb * rub + dyb * rvb) * ib
+            su -= fa * (rva - dya * dota) + fb * (rvb - dyb * dotb)
+            sv += fa * (rua - dxa * dota) + fb * (rub - dxb * dotb)
+        if n % 2 == 1:
+            dx = xi - vx[n - 1]
+            dy = yi - vy[n - 1]
+            ru = ui - vu[n - 1]
+            rv = wi - vv[n - 1]
+            inv = 1.0 / (dx * dx + dy * dy + delta2)
+            f = gam[n - 1] * inv
+            dot = 2.0 * (dx * ru + dy * rv) * inv
+            su -= f * (rv - dy * dot)
+            sv += f * (ru - dx * dot)
+        du[i] = su / TWO_PI
+        dv[i] = sv / TWO_PI
+    return du, dv
+
+
 @njit(cache=True)
 def _panel_local(x, y, ax, ay, tx, ty, length):
     """Closed-form integrals of a straight panel from (ax, ay) along (tx, ty) seen from (x, y):

@@ -6,7 +6,9 @@ moves with ``free_stream`` (m/s in that frame, any consistent units). Per call o
 
 1. **Advection** (Eqs. 23-24): every free vortex moves with the velocity induced by the free
    stream, the other blobs (Krasny core delta) and the bound sheet, integrated with the
-   second-order Adams-Bashforth rule (Euler for a vortex's first step).
+   second-order Adams-Bashforth rule for variable steps (Euler for a vortex's first step);
+   optionally multi-rate (``FlowConfig.slow_interval``: the vortex-vortex sum every k
+   steps, extrapolated in time with its derivative).
 2. **Diffusion**: a random walk of variance 2 nu dt per coordinate from the ``Generator``
    given (or core spreading, delta^2 += 4 nu dt, or none).
 3. **Crossings**: a vortex whose path cuts the body polyline in its old or new position is
@@ -47,6 +49,7 @@ from .body import check_polyline, cosine_fractions, panel_geometry, resample
 __all__ = ["FlowConfig", "FlowLoads", "VortexFlow"]
 
 _DIFFUSION = ("random_walk", "core_spreading", "none")
+_N_AUX = 6
 
 
 @dataclass(frozen=True)
@@ -80,6 +83,17 @@ class FlowConfig:
         "random_walk" (default), "core_spreading" or "none".
     seed : int or None
         Seed of the random walk's ``numpy.random.Generator`` when none is given.
+    sheet_kernel : str
+        "blob" (default): the bound sheet's velocity on free vortices regularized with the
+        blob core; "exact": its closed form.
+    slow_interval : int
+        Multi-rate advection (default 1: off). With k > 1 the velocity S that the free
+        vortices induce on each other, the O(N^2) sum, is evaluated every k steps together
+        with its time derivative (a second O(N^2) sum) for the vortices that exist then, and
+        carried through the k steps as S + (t - t_k) dS/dt (second order in k dt); the bound
+        sheet's and the free stream's velocity and every interaction with a vortex born
+        since are evaluated every step. The near-body dynamics keeps the short step; the
+        vortex-vortex interaction has about the accuracy of a step k dt.
     """
 
     n_panels: int = 40
@@ -94,6 +108,7 @@ class FlowConfig:
     diffusion: str = "random_walk"
     seed: int | None = 0
     sheet_kernel: str = "blob"
+    slow_interval: int = 1
 
     def __post_init__(self):
         n = self.n_panels
@@ -111,6 +126,12 @@ class FlowConfig:
         if self.far_distance <= self.merge_distance:
             raise InvalidParameterError("far_distance", self.far_distance,
                                         "must exceed merge_distance")
+        n = self.slow_interval
+        if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
+            raise InvalidParameterError("slow_interval", n, "must be an integer >= 1")
+        if self.sheet_kernel not in ("blob", "exact"):
+            raise InvalidParameterError("sheet_kernel", self.sheet_kernel,
+                                        "must be 'blob' or 'exact'")
         if self.diffusion not in _DIFFUSION:
             raise InvalidParameterError("diffusion", self.diffusion, f"must be one of {_DIFFUSION}")
 
@@ -194,7 +215,13 @@ class VortexFlow:
         self.x = np.zeros(0)
         self.y = np.zeros(0)
         self.g = np.zeros(0)
-        self._prev_u = np.zeros((0, 2))  # velocity of the previous step (NaN: none yet)
+        # per vortex (NaN: not known yet): the velocity of the previous step that the
+        # Adams-Bashforth rule extrapolates (columns 0-1), and with slow_interval > 1 the
+        # vortex-vortex velocity of the last evaluation (2-3) and its rate (4-5)
+        self._aux = np.zeros((0, _N_AUX))
+        self._prev_dt = 0.0
+        self._steps = 0
+        self._slow_time = math.nan  # time of the last vortex-vortex evaluation
         self._ids = np.zeros(0, dtype=np.int64)
         self._next_id = 0
         self._last_shed = [-1, -1]
@@ -296,7 +323,7 @@ class VortexFlow:
         self.x = np.concatenate([self.x, x])
         self.y = np.concatenate([self.y, y])
         self.g = np.concatenate([self.g, g])
-        self._prev_u = np.concatenate([self._prev_u, np.full((n, 2), np.nan)])
+        self._aux = np.concatenate([self._aux, np.full((n, _N_AUX), np.nan)])
         self._ids = np.concatenate([self._ids, np.arange(self._next_id, self._next_id + n)])
         self._next_id += n
         self.total_circulation += float(g.sum())
@@ -311,14 +338,56 @@ class VortexFlow:
         su, sv = kernels.sheet_velocity_on_points(px, py, self._nodes, self.gamma)
         return np.column_stack([u + su + self._stream[0], v + sv + self._stream[1]])
 
-    def _vortex_velocity(self):
-        u, v = kernels.blob_self_velocity(self.x, self.y, self.g, self._delta2)
+    def _vortex_velocity(self, dt):
+        """Velocities (N, 2) of the free vortices at the current time."""
         if self.config.sheet_kernel == "blob":
             su, sv = kernels.sheet_blob_velocity_on_points(self.x, self.y, self._nodes,
                                                            self.gamma, self._delta2)
         else:
             su, sv = kernels.sheet_velocity_on_points(self.x, self.y, self._nodes, self.gamma)
-        return np.column_stack([u + su + self._stream[0], v + sv + self._stream[1]])
+        k = self.config.slow_interval
+        if k == 1:
+            u, v = kernels.blob_self_velocity(self.x, self.y, self.g, self._delta2)
+            return np.column_stack([u + su + self._stream[0], v + sv + self._stream[1]])
+        fast = np.column_stack([su + self._stream[0], sv + self._stream[1]])
+        if self._steps % k == 0:
+            self._evaluate_slow(fast)
+        return fast + self._vortex_interaction()
+
+    def _evaluate_slow(self, fast):
+        """Multi-rate: the all-pairs velocity S that the vortices induce on each other now,
+        and its time derivative dS/dt at their velocities now
+        (``kernels.blob_self_velocity_rate``)."""
+        u, v = kernels.blob_self_velocity(self.x, self.y, self.g, self._delta2)
+        self._aux[:, 2] = u
+        self._aux[:, 3] = v
+        self._aux[:, 4:6] = 0.0
+        self._slow_time = self.time
+        vel = fast + self._aux[:, 2:4]  # the velocities now
+        du, dv = kernels.blob_self_velocity_rate(self.x, self.y, vel[:, 0].copy(),
+                                                 vel[:, 1].copy(), self.g, self._delta2)
+        self._aux[:, 4] = du
+        self._aux[:, 5] = dv
+
+    def _vortex_interaction(self):
+        """Multi-rate vortex-vortex velocity: among the vortices of the last evaluation, its
+        Taylor extrapolation S + (t - t_eval) dS/dt; all that involves vortices born since,
+        evaluated now."""
+        carried = self._aux[:, 2:4] + (self.time - self._slow_time) * self._aux[:, 4:6]
+        new = np.isnan(carried[:, 0])
+        out = np.where(new[:, None], 0.0, carried)
+        if np.any(new):
+            xn, yn, gn = self.x[new], self.y[new], self.g[new]
+            u, v = kernels.blob_velocity_on_points(self.x, self.y, xn, yn, gn, self._delta2)
+            out[:, 0] += u
+            out[:, 1] += v
+            old = ~new
+            if np.any(old):
+                u, v = kernels.blob_velocity_on_points(xn, yn, self.x[old], self.y[old],
+                                                       self.g[old], self._delta2)
+                out[new, 0] += u
+                out[new, 1] += v
+        return out
 
     # ----------------------------------------------------------------- the step
     def advance(self, dt, free_stream, body_xy=None, body_velocity=None,
@@ -355,10 +424,15 @@ class VortexFlow:
         s_old = self._first_moment(i_old)
         stream_old = self._stream
         gcum_old = self._gamma_cum
-        # 1. advection (AB2) with the velocities at the current time
-        u_now = self._vortex_velocity()
-        prev = self._prev_u
-        disp = np.where(np.isnan(prev), dt * u_now, dt * (1.5 * u_now - 0.5 * prev))
+        # 1. advection (AB2, variable step: ratio r of this step to the last) with the
+        #    velocities at the current time
+        u_now = self._vortex_velocity(dt)
+        prev = self._aux[:, 0:2]
+        r = dt / self._prev_dt if self._prev_dt > 0.0 else 1.0
+        disp = np.where(np.isnan(prev), dt * u_now,
+                        dt * ((1.0 + 0.5 * r) * u_now - 0.5 * r * prev))
+        self._prev_dt = dt
+        self._steps += 1
         x_adv = self.x + disp[:, 0]
         y_adv = self.y + disp[:, 1]
         g = self.g
@@ -443,13 +517,13 @@ class VortexFlow:
         return 0.5 * (vel_nodes[:-1] + vel_nodes[1:])
 
     def _commit_positions(self, xa, ya, u_now, keep):
+        self._aux[:, 0:2] = u_now
         if keep is None:
             self.x, self.y = xa, ya
-            self._prev_u = u_now
             return
         self.x, self.y = xa[keep], ya[keep]
         self.g = self.g[keep]
-        self._prev_u = u_now[keep]
+        self._aux = self._aux[keep]
         self._ids = self._ids[keep]
 
     def _far_field(self, nodes):
@@ -465,7 +539,7 @@ class VortexFlow:
                 [self.g[gone] @ self.x[gone], self.g[gone] @ self.y[gone]])
             keep = ~gone
             self.x, self.y, self.g = self.x[keep], self.y[keep], self.g[keep]
-            self._prev_u, self._ids = self._prev_u[keep], self._ids[keep]
+            self._aux, self._ids = self._aux[keep], self._ids[keep]
         budget = cfg.max_vortices - 2  # room for the two nascent vortices
         cell, start = cfg.merge_cell * s, cfg.merge_distance * s
         for attempt in range(60):
@@ -488,12 +562,12 @@ class VortexFlow:
                 return
             mask = (dist >= lo) & (dist < hi)
             if np.any(mask):
-                extra = np.column_stack([self._prev_u, self._ids.astype(float)])
+                extra = np.column_stack([self._aux, self._ids.astype(float)])
                 x, y, g, extra = kernels.merge_in_cells(self.x - centre[0], self.y - centre[1],
                                                         self.g, extra, mask, cell * 2.0**band)
                 self.x, self.y, self.g = x + centre[0], y + centre[1], g
-                self._prev_u = extra[:, :2]
-                self._ids = extra[:, 2].astype(np.int64)
+                self._aux = extra[:, :_N_AUX]
+                self._ids = extra[:, _N_AUX].astype(np.int64)
             band += 1
 
     def _nascent_positions(self, nodes):
@@ -561,7 +635,7 @@ class VortexFlow:
         self.x = np.concatenate([self.x, pos[:, 0]])
         self.y = np.concatenate([self.y, pos[:, 1]])
         self.g = np.concatenate([self.g, strengths])
-        self._prev_u = np.concatenate([self._prev_u, np.full((2, 2), np.nan)])
+        self._aux = np.concatenate([self._aux, np.full((2, _N_AUX), np.nan)])
         self._ids = np.concatenate([self._ids, ids])
         return strengths, pos
 

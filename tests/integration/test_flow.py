@@ -47,6 +47,56 @@ def test_vortex_pair_translates_at_gamma_over_two_pi_d():
     np.testing.assert_allclose(v[:2, 1], [0.5 * d, -0.5 * d], atol=1e-12)
 
 
+def _orbit_error(h, slow_interval, variable=False):
+    """Largest position error over one period, 2 pi^2 d^2 / G, of a co-rotating pair (+G, +G
+    at distance d, exact: a rigid rotation), with steps of h, or alternating 0.6 h and 1.4 h
+    every slow_interval steps when ``variable``."""
+    body = np.array([[1e3, 0.0], [1e3, 1e-3]])  # a tiny body far away
+    flow = VortexFlow(body, FlowConfig(merge_distance=1e9, far_distance=2e9,
+                                       slow_interval=slow_interval, max_vortices=8000))
+    d, g = 1.0, 2.0
+    flow.add_vortices([-0.5 * d, 0.5 * d], [0.0, 0.0], [g, g])
+    period = 2 * math.pi**2 * d**2 / g
+    t, i, worst = 0.0, 0, 0.0
+    while t < period - 1e-12:
+        dt = h * ((0.6 if (i // slow_interval) % 2 == 0 else 1.4) if variable else 1.0)
+        dt = min(dt, period - t)
+        flow.advance(dt, (0.0, 0.0))
+        t, i = t + dt, i + 1
+        x, y = flow.vortices[1, :2]
+        a = 2 * math.pi * t / period
+        worst = max(worst, math.hypot(x - 0.5 * d * math.cos(a), y - 0.5 * d * math.sin(a)))
+    return worst
+
+
+@pytest.mark.parametrize("slow_interval, h", [(1, 0.05), (5, 0.0125)])
+def test_advection_is_second_order_also_multi_rate(slow_interval, h):
+    # halving the step divides the error by about 4 (by 2 at first order); the multi-rate
+    # rule reaches its asymptotic order at smaller steps (its interval is 5 steps)
+    assert _orbit_error(h, slow_interval) / _orbit_error(h / 2, slow_interval) > 3.0
+
+
+def test_advection_with_variable_steps_is_as_accurate_as_with_the_longest():
+    # steps alternating between 0.6 h and 1.4 h: the Adams-Bashforth rule for variable steps
+    # (the multi-rate part extrapolates in time and needs no step ratio)
+    assert _orbit_error(0.025, 1, True) < _orbit_error(0.035, 1)
+
+
+def test_multi_rate_flow_matches_the_every_step_flow_on_a_starting_plate():
+    # the vortex-vortex sum every 10 steps (0.04 c/U, the default step) against every step
+    # (0.004 c/U), over 4 c/U: shed circulation, C_D early (0.2-1 c/U) and later
+    def history(k):
+        flow = VortexFlow(PLATE, FlowConfig(slow_interval=k))
+        loads = run(flow, 1000, dt=0.004, kick_steps=750)
+        cd = np.array([ld.cd for ld in loads])
+        return cd[50:250].mean(), cd[250:].mean(), -flow.shed_from_edge0, loads[-1]
+
+    *every, _ = history(1)
+    *multi, last = history(10)
+    assert abs(last.circulation["total"]) <= 1e-12
+    np.testing.assert_allclose(multi, every, rtol=0.02)
+
+
 def test_impulsively_started_plate_sheds_circulation_like_t_to_one_third():
     flow = VortexFlow(PLATE, FlowConfig(n_panels=80, core_size=0.01))
     t, shed = [], []
@@ -151,6 +201,7 @@ def test_same_seed_same_trajectory_bit_for_bit():
     ({"core_size": -0.1}, "core_size"), ({"n_panels": 1}, "n_panels"),
     ({"max_vortices": 5}, "max_vortices"), ({"viscosity": math.nan}, "viscosity"),
     ({"diffusion": "magic"}, "diffusion"), ({"nascent_fraction": 0.0}, "nascent_fraction"),
+    ({"slow_interval": 0}, "slow_interval"), ({"sheet_kernel": "fmm"}, "sheet_kernel"),
 ])
 def test_bad_config_raises(kwargs, field):
     with pytest.raises(InvalidParameterError, match=field):

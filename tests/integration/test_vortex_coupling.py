@@ -129,6 +129,28 @@ def test_fast_and_paper_fidelity_agree():
     assert diff[:, 2].max() < 0.02
 
 
+def test_multi_rate_paper_fidelity_matches_every_step_vortex_sums():
+    # paper fidelity: ten flow steps per 0.1 s; the vortex-vortex sum once per 0.1 s
+    # (multi-rate, the default) against every flow step
+    runs = {}
+    for interval in (None, 1):
+        options = {"fidelity": "paper"}
+        if interval is not None:
+            options["slow_interval"] = interval
+        sim = Simulator.paper(1, aero="vortex", aero_options=options)
+        rows = []
+        for k in range(100):
+            st = sim.step(0.1)
+            if k % 10 == 9:
+                rows.append((st.drag_coefficient, st.pitch, st.canopy_velocity[1]))
+        runs[interval] = np.array(rows)
+        assert sim.aero.flow.config.slow_interval == (10 if interval is None else 1)
+    multi, every = runs[None], runs[1]
+    np.testing.assert_allclose(multi[:, 0], every[:, 0], rtol=0.02)
+    assert np.degrees(np.abs(multi[:, 1] - every[:, 1]).max()) < 0.02
+    assert np.abs(multi[:, 2] - every[:, 2]).max() < 0.01
+
+
 def test_start_from_rest_gives_zero_loads_and_the_flow_builds_up():
     # no wind, canopy at rest: the loads are zero (not NaN), then grow as the system falls
     sim = Simulator.paper(1, aero="vortex", cargo_velocity=(0.0, 0.0))

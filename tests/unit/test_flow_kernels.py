@@ -28,6 +28,19 @@ def test_blob_velocity_matches_numpy(rng, m):
     np.testing.assert_allclose(v, rv, rtol=1e-12, atol=1e-14)
 
 
+def test_blob_velocity_rate_is_the_derivative_along_the_motion(rng):
+    # d/dt of the blobs' mutual velocity when each moves with (vu, vv): a centred finite
+    # difference of the NumPy reference along the motion
+    x, y, g, vu, vv = rng.standard_normal((5, 41))
+    du, dv = kernels.blob_self_velocity_rate(x, y, vu, vv, g, 0.01)
+    eps = 1e-5
+    up, vp = blob_reference(x + eps * vu, y + eps * vv, x + eps * vu, y + eps * vv, g, 0.01)
+    um, vm = blob_reference(x - eps * vu, y - eps * vv, x - eps * vu, y - eps * vv, g, 0.01)
+    scale = np.abs(np.concatenate([du, dv])).max()
+    np.testing.assert_allclose(du, (up - um) / (2 * eps), atol=1e-7 * scale)
+    np.testing.assert_allclose(dv, (vp - vm) / (2 * eps), atol=1e-7 * scale)
+
+
 def sheet_quadrature(px, py, nodes, gamma, d2=0.0, n=20000):
     u = np.zeros(px.size)
     v = np.zeros(px.size)
