@@ -311,11 +311,10 @@ def polyline_self_intersects(xy):
     return False
 
 
-@njit(parallel=True, fastmath=True, cache=True)
-def sheet_blob_velocity_on_points(px, py, nodes, gamma, delta2):
-    """Velocity at the points induced by the bound sheet seen as regularized blobs: each
-    linear panel is integrated with 3-point Gauss quadrature of the blob kernel (core delta).
-    The free vortices see the sheet with the regularization with which the sheet sees them."""
+@njit(cache=True)
+def sheet_quadrature_blobs(nodes, gamma):
+    """The bound sheet as blobs: 3-point Gauss quadrature of each linear panel. Returns
+    (x, y, circulation), 3 M entries."""
     gs = np.array([-0.7745966692414834, 0.0, 0.7745966692414834])
     gw = np.array([5.0 / 9.0, 8.0 / 9.0, 5.0 / 9.0])
     m = nodes.shape[0] - 1
@@ -334,6 +333,16 @@ def sheet_blob_velocity_on_points(px, py, nodes, gamma, delta2):
             qx[3 * j + k] = ax + f * dx
             qy[3 * j + k] = ay + f * dy
             qg[3 * j + k] = 0.5 * gw[k] * length * (gamma[j] + f * (gamma[j + 1] - gamma[j]))
+    return qx, qy, qg
+
+
+@njit(parallel=True, fastmath=True, cache=True)
+def sheet_blob_velocity_on_points(px, py, nodes, gamma, delta2):
+    """Velocity at the points induced by the bound sheet seen as regularized blobs: each
+    linear panel is integrated with 3-point Gauss quadrature of the blob kernel (core delta).
+    The free vortices see the sheet with the regularization with which the sheet sees them."""
+    qx, qy, qg = sheet_quadrature_blobs(nodes, gamma)
+    nq = qx.shape[0]
     n = px.shape[0]
     u = np.empty(n)
     v = np.empty(n)

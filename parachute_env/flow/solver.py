@@ -340,12 +340,15 @@ class VortexFlow:
 
     def _vortex_velocity(self, dt):
         """Velocities (N, 2) of the free vortices at the current time."""
-        if self.config.sheet_kernel == "blob":
+        k = self.config.slow_interval
+        blob_sheet = self.config.sheet_kernel == "blob"
+        if k > 1 and self._steps % k != 0 and blob_sheet:
+            return self._multi_rate_velocity()
+        if blob_sheet:
             su, sv = kernels.sheet_blob_velocity_on_points(self.x, self.y, self._nodes,
                                                            self.gamma, self._delta2)
         else:
             su, sv = kernels.sheet_velocity_on_points(self.x, self.y, self._nodes, self.gamma)
-        k = self.config.slow_interval
         if k == 1:
             u, v = kernels.blob_self_velocity(self.x, self.y, self.g, self._delta2)
             return np.column_stack([u + su + self._stream[0], v + sv + self._stream[1]])
@@ -353,6 +356,28 @@ class VortexFlow:
         if self._steps % k == 0:
             self._evaluate_slow(fast)
         return fast + self._vortex_interaction()
+
+    def _multi_rate_velocity(self):
+        """Between evaluations: the carried vortex-vortex velocity plus, in one sum, the
+        sheet (as its quadrature blobs) and the vortices born since on all; then the older
+        vortices on those born since."""
+        carried = self._aux[:, 2:4] + (self.time - self._slow_time) * self._aux[:, 4:6]
+        new = np.isnan(carried[:, 0])
+        qx, qy, qg = kernels.sheet_quadrature_blobs(self._nodes, self.gamma)
+        sx = np.concatenate([qx, self.x[new]])
+        sy = np.concatenate([qy, self.y[new]])
+        sg = np.concatenate([qg, self.g[new]])
+        u, v = kernels.blob_velocity_on_points(self.x, self.y, sx, sy, sg, self._delta2)
+        out = np.where(new[:, None], 0.0, carried)
+        out[:, 0] += u + self._stream[0]
+        out[:, 1] += v + self._stream[1]
+        old = ~new
+        if np.any(new) and np.any(old):
+            u, v = kernels.blob_velocity_on_points(self.x[new], self.y[new], self.x[old],
+                                                   self.y[old], self.g[old], self._delta2)
+            out[new, 0] += u
+            out[new, 1] += v
+        return out
 
     def _evaluate_slow(self, fast):
         """Multi-rate: the all-pairs velocity S that the vortices induce on each other now,

@@ -131,22 +131,25 @@ def test_fast_and_paper_fidelity_agree():
 
 def test_multi_rate_paper_fidelity_matches_every_step_vortex_sums():
     # paper fidelity: ten flow steps per 0.1 s; the vortex-vortex sum once per 0.1 s
-    # (multi-rate, the default) against every flow step
-    runs = {}
-    for interval in (None, 1):
-        options = {"fidelity": "paper"}
+    # (multi-rate, the default) against every flow step. The scale of what may differ: the
+    # flow's own randomness, another random-walk seed.
+    def run(interval, seed):
+        options = {"fidelity": "paper", "seed": seed}
         if interval is not None:
             options["slow_interval"] = interval
         sim = Simulator.paper(1, aero="vortex", aero_options=options)
-        rows = []
-        for k in range(100):
-            st = sim.step(0.1)
-            if k % 10 == 9:
-                rows.append((st.drag_coefficient, st.pitch, st.canopy_velocity[1]))
-        runs[interval] = np.array(rows)
+        rows = [(st.drag_coefficient, st.pitch, st.canopy_velocity[1])
+                for st in (sim.step(0.1) for _ in range(100))]
         assert sim.aero.flow.config.slow_interval == (10 if interval is None else 1)
-    multi, every = runs[None], runs[1]
-    np.testing.assert_allclose(multi[:, 0], every[:, 0], rtol=0.02)
+        return np.array(rows)
+
+    every, other_seed, multi = run(1, 0), run(1, 1), run(None, 0)
+
+    def rms(a):
+        return float(np.sqrt(np.mean(a**2)))
+
+    assert rms(multi[:, 0] - every[:, 0]) < 0.25 * rms(other_seed[:, 0] - every[:, 0])
+    assert multi[10:, 0].mean() == pytest.approx(every[10:, 0].mean(), rel=0.005)
     assert np.degrees(np.abs(multi[:, 1] - every[:, 1]).max()) < 0.02
     assert np.abs(multi[:, 2] - every[:, 2]).max() < 0.01
 
