@@ -69,11 +69,13 @@ def blob_self_velocity(vx, vy, gam, delta2):
 
 @njit(parallel=True, fastmath=True, cache=True)
 def blob_self_velocity_rate(vx, vy, vu, vv, gam, delta2):
-    """Time derivative (du/dt, dv/dt) of the velocity that the blobs induce on each other
-    (``blob_self_velocity``) when they move with velocities (vu, vv): for each pair,
+    """The blobs' mutual velocity (``blob_self_velocity``) and its time derivative when they
+    move with velocities (vu, vv), in one pass: (u, v, du/dt, dv/dt). For each pair,
     d/dt [e_z x r / (|r|^2 + delta^2)] with dr/dt the relative velocity."""
     n = vx.shape[0]
     half = n // 2
+    u = np.empty(n)
+    v = np.empty(n)
     du = np.empty(n)
     dv = np.empty(n)
     for i in prange(n):
@@ -83,6 +85,8 @@ def blob_self_velocity_rate(vx, vy, vu, vv, gam, delta2):
         wi = vv[i]
         su = 0.0
         sv = 0.0
+        sdu = 0.0
+        sdv = 0.0
         for jj in range(half):
             # two blobs at a time share one division
             a = 2 * jj
@@ -96,16 +100,18 @@ def blob_self_velocity_rate(vx, vy, vu, vv, gam, delta2):
             inv = 1.0 / (ra * rb)
             ia = rb * inv
             ib = ra * inv
+            fa = gam[a] * ia
+            fb = gam[b] * ib
+            su -= fa * dya + fb * dyb
+            sv += fa * dxa + fb * dxb
             rua = ui - vu[a]
             rva = wi - vv[a]
             rub = ui - vu[b]
             rvb = wi - vv[b]
-            fa = gam[a] * ia
-            fb = gam[b] * ib
             dota = 2.0 * (dxa * rua + dya * rva) * ia
             dotb = 2.0 * (dxb * rub + dyb * rvb) * ib
-            su -= fa * (rva - dya * dota) + fb * (rvb - dyb * dotb)
-            sv += fa * (rua - dxa * dota) + fb * (rub - dxb * dotb)
+            sdu -= fa * (rva - dya * dota) + fb * (rvb - dyb * dotb)
+            sdv += fa * (rua - dxa * dota) + fb * (rub - dxb * dotb)
         if n % 2 == 1:
             dx = xi - vx[n - 1]
             dy = yi - vy[n - 1]
@@ -113,12 +119,16 @@ def blob_self_velocity_rate(vx, vy, vu, vv, gam, delta2):
             rv = wi - vv[n - 1]
             inv = 1.0 / (dx * dx + dy * dy + delta2)
             f = gam[n - 1] * inv
+            su -= f * dy
+            sv += f * dx
             dot = 2.0 * (dx * ru + dy * rv) * inv
-            su -= f * (rv - dy * dot)
-            sv += f * (ru - dx * dot)
-        du[i] = su / TWO_PI
-        dv[i] = sv / TWO_PI
-    return du, dv
+            sdu -= f * (rv - dy * dot)
+            sdv += f * (ru - dx * dot)
+        u[i] = su / TWO_PI
+        v[i] = sv / TWO_PI
+        du[i] = sdu / TWO_PI
+        dv[i] = sdv / TWO_PI
+    return u, v, du, dv
 
 
 @njit(cache=True)

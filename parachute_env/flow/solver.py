@@ -89,7 +89,7 @@ class FlowConfig:
     slow_interval : int
         Multi-rate advection (default 1: off). With k > 1 the velocity S that the free
         vortices induce on each other, the O(N^2) sum, is evaluated every k steps together
-        with its time derivative (a second O(N^2) sum) for the vortices that exist then, and
+        with its time derivative (in the same pass) for the vortices that exist then, and
         carried through the k steps as S + (t - t_k) dS/dt (second order in k dt); the bound
         sheet's and the free stream's velocity and every interaction with a vortex born
         since are evaluated every step. The near-body dynamics keeps the short step; the
@@ -381,18 +381,25 @@ class VortexFlow:
 
     def _evaluate_slow(self, fast):
         """Multi-rate: the all-pairs velocity S that the vortices induce on each other now,
-        and its time derivative dS/dt at their velocities now
-        (``kernels.blob_self_velocity_rate``)."""
-        u, v = kernels.blob_self_velocity(self.x, self.y, self.g, self._delta2)
+        and its time derivative dS/dt, in one pass (``kernels.blob_self_velocity_rate``), at
+        the vortices' velocities of the last step (the sheet's and the stream's now for a
+        vortex without one): an error of O(dt) in a rate that is used over k dt. If more
+        vortices than the two shed last step have none (added ones), their velocities now
+        come from a first pass."""
+        prev = self._aux[:, 0:2]
+        missing = np.isnan(prev[:, 0])
+        vel = np.where(missing[:, None], fast, prev)
+        if np.count_nonzero(missing) > 2:
+            u, v = kernels.blob_self_velocity(self.x, self.y, self.g, self._delta2)
+            vel[missing, 0] += u[missing]
+            vel[missing, 1] += v[missing]
+        u, v, du, dv = kernels.blob_self_velocity_rate(self.x, self.y, vel[:, 0].copy(),
+                                                       vel[:, 1].copy(), self.g, self._delta2)
         self._aux[:, 2] = u
         self._aux[:, 3] = v
-        self._aux[:, 4:6] = 0.0
-        self._slow_time = self.time
-        vel = fast + self._aux[:, 2:4]  # the velocities now
-        du, dv = kernels.blob_self_velocity_rate(self.x, self.y, vel[:, 0].copy(),
-                                                 vel[:, 1].copy(), self.g, self._delta2)
         self._aux[:, 4] = du
         self._aux[:, 5] = dv
+        self._slow_time = self.time
 
     def _vortex_interaction(self):
         """Multi-rate vortex-vortex velocity: among the vortices of the last evaluation, its

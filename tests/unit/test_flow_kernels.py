@@ -28,11 +28,14 @@ def test_blob_velocity_matches_numpy(rng, m):
     np.testing.assert_allclose(v, rv, rtol=1e-12, atol=1e-14)
 
 
-def test_blob_velocity_rate_is_the_derivative_along_the_motion(rng):
+def test_blob_velocity_and_its_rate_match_numpy_and_the_derivative_along_the_motion(rng):
     # d/dt of the blobs' mutual velocity when each moves with (vu, vv): a centred finite
     # difference of the NumPy reference along the motion
     x, y, g, vu, vv = rng.standard_normal((5, 41))
-    du, dv = kernels.blob_self_velocity_rate(x, y, vu, vv, g, 0.01)
+    u, v, du, dv = kernels.blob_self_velocity_rate(x, y, vu, vv, g, 0.01)
+    ru, rv = blob_reference(x, y, x, y, g, 0.01)
+    np.testing.assert_allclose(u, ru, rtol=1e-12, atol=1e-14)
+    np.testing.assert_allclose(v, rv, rtol=1e-12, atol=1e-14)
     eps = 1e-5
     up, vp = blob_reference(x + eps * vu, y + eps * vv, x + eps * vu, y + eps * vv, g, 0.01)
     um, vm = blob_reference(x - eps * vu, y - eps * vv, x - eps * vu, y - eps * vv, g, 0.01)
