@@ -342,8 +342,8 @@ class VortexFlow:
         """Velocities (N, 2) of the free vortices at the current time."""
         k = self.config.slow_interval
         blob_sheet = self.config.sheet_kernel == "blob"
-        if k > 1 and self._steps % k != 0 and blob_sheet:
-            return self._multi_rate_velocity()
+        if k > 1 and self._steps % k != 0:
+            return self._multi_rate_velocity(blob_sheet)
         if blob_sheet:
             su, sv = kernels.sheet_blob_velocity_on_points(self.x, self.y, self._nodes,
                                                            self.gamma, self._delta2)
@@ -353,22 +353,27 @@ class VortexFlow:
             u, v = kernels.blob_self_velocity(self.x, self.y, self.g, self._delta2)
             return np.column_stack([u + su + self._stream[0], v + sv + self._stream[1]])
         fast = np.column_stack([su + self._stream[0], sv + self._stream[1]])
-        if self._steps % k == 0:
-            self._evaluate_slow(fast)
-        return fast + self._vortex_interaction()
+        self._evaluate_slow(fast)
+        return fast + self._aux[:, 2:4]
 
-    def _multi_rate_velocity(self):
-        """Between evaluations: the carried vortex-vortex velocity plus, in one sum, the
-        sheet (as its quadrature blobs) and the vortices born since on all; then the older
-        vortices on those born since."""
+    def _multi_rate_velocity(self, blob_sheet):
+        """Between evaluations: the carried vortex-vortex velocity, S + (t - t_eval) dS/dt,
+        plus, evaluated now, the sheet's, the stream's, and all that involves vortices born
+        since (in one sum with the sheet's quadrature blobs for the "blob" sheet)."""
         carried = self._aux[:, 2:4] + (self.time - self._slow_time) * self._aux[:, 4:6]
         new = np.isnan(carried[:, 0])
-        qx, qy, qg = kernels.sheet_quadrature_blobs(self._nodes, self.gamma)
+        out = np.where(new[:, None], 0.0, carried)
+        if blob_sheet:
+            qx, qy, qg = kernels.sheet_quadrature_blobs(self._nodes, self.gamma)
+        else:
+            qx = qy = qg = np.zeros(0)
+            su, sv = kernels.sheet_velocity_on_points(self.x, self.y, self._nodes, self.gamma)
+            out[:, 0] += su
+            out[:, 1] += sv
         sx = np.concatenate([qx, self.x[new]])
         sy = np.concatenate([qy, self.y[new]])
         sg = np.concatenate([qg, self.g[new]])
         u, v = kernels.blob_velocity_on_points(self.x, self.y, sx, sy, sg, self._delta2)
-        out = np.where(new[:, None], 0.0, carried)
         out[:, 0] += u + self._stream[0]
         out[:, 1] += v + self._stream[1]
         old = ~new
@@ -400,26 +405,6 @@ class VortexFlow:
         self._aux[:, 4] = du
         self._aux[:, 5] = dv
         self._slow_time = self.time
-
-    def _vortex_interaction(self):
-        """Multi-rate vortex-vortex velocity: among the vortices of the last evaluation, its
-        Taylor extrapolation S + (t - t_eval) dS/dt; all that involves vortices born since,
-        evaluated now."""
-        carried = self._aux[:, 2:4] + (self.time - self._slow_time) * self._aux[:, 4:6]
-        new = np.isnan(carried[:, 0])
-        out = np.where(new[:, None], 0.0, carried)
-        if np.any(new):
-            xn, yn, gn = self.x[new], self.y[new], self.g[new]
-            u, v = kernels.blob_velocity_on_points(self.x, self.y, xn, yn, gn, self._delta2)
-            out[:, 0] += u
-            out[:, 1] += v
-            old = ~new
-            if np.any(old):
-                u, v = kernels.blob_velocity_on_points(xn, yn, self.x[old], self.y[old],
-                                                       self.g[old], self._delta2)
-                out[new, 0] += u
-                out[new, 1] += v
-        return out
 
     # ----------------------------------------------------------------- the step
     def advance(self, dt, free_stream, body_xy=None, body_velocity=None,

@@ -82,11 +82,12 @@ def test_advection_with_variable_steps_is_as_accurate_as_with_the_longest():
     assert _orbit_error(0.025, 1, True) < _orbit_error(0.035, 1)
 
 
-def test_multi_rate_flow_matches_the_every_step_flow_on_a_starting_plate():
+@pytest.mark.parametrize("sheet_kernel", ["blob", "exact"])
+def test_multi_rate_flow_matches_the_every_step_flow_on_a_starting_plate(sheet_kernel):
     # the vortex-vortex sum every 10 steps (0.04 c/U, the default step) against every step
     # (0.004 c/U), over 4 c/U: shed circulation, C_D early (0.2-1 c/U) and later
     def history(k):
-        flow = VortexFlow(PLATE, FlowConfig(slow_interval=k))
+        flow = VortexFlow(PLATE, FlowConfig(slow_interval=k, sheet_kernel=sheet_kernel))
         loads = run(flow, 1000, dt=0.004, kick_steps=750)
         cd = np.array([ld.cd for ld in loads])
         return cd[50:250].mean(), cd[250:].mean(), -flow.shed_from_edge0, loads[-1]
