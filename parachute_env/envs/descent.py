@@ -119,8 +119,12 @@ class ParachuteDescentEnv(gym.Env):
       failure or non-finite state (the simulator keeps its last good state, so the returned
       observation stays finite), a cord stretched beyond (1 + cord_strain_limit) times its rest
       length (default limit 10: the paper's simulation 2 stretches its cords 6.4 times their
-      rest length), or an inverted canopy (|psi| > pi/2, or the rim more than 5 % of the
-      half rod above the apex O: a cup opened the wrong way; a flat rod is not a failure).
+      rest length), or an inverted canopy (|psi| > pi/2, or the rim more than
+      ``inversion_limit`` (default 5 %) of the half rod above the apex O: a cup opened the
+      wrong way; a flat rod is not a failure). In vortex mode the random scenario's
+      inversions come when the cords unload in the first rebound (5-9 s); the quasi-static
+      rod recovers from them (rim up to 5 m above O for 1-6 s), so ``inversion_limit=0.3``
+      lets those episodes run on (docs/model.md, section 10).
     - ``truncated`` at ``episode_seconds`` (default 30 s): 300 steps at control_dt = 0.1 s,
       which is also the registered ``max_episode_steps``.
 
@@ -129,15 +133,19 @@ class ParachuteDescentEnv(gym.Env):
     ``gymnasium.make("ParachuteDescent-v0", scenario="paper1", aero="vortex",
     fidelity="fast", control_dt=0.1, episode_seconds=30.0, reward_weights=None,
     actuator_stroke=0.1, actuator_rate=1.0, cord_strain_limit=10.0, failure_penalty=10.0,
-    render_mode=None)``
+    inversion_limit=0.05, render_mode=None)``
 
     - ``aero``: "vortex" (default: the 2D vortex method of Sec. IV coupled to the rod,
       :mod:`parachute_env.aero.vortex`, docs/model.md section 10; about 10 times slower than
-      lumped, and a quarter of the random scenario's episodes end with an inverted canopy)
+      lumped, and a quarter of the random scenario's episodes end with an inverted canopy at
+      the default inversion_limit)
       or "lumped" (C_D = 1.5, Eq. 17: the paper's run without fluid-structure interaction,
       about 4000 steps/s).
-    - ``fidelity``: "fast" (at most 1000 vortices, one flow step per env step) or "paper"
-      (6000 vortices, ten flow steps per env step); vortex mode only.
+    - ``fidelity``: "fast" (at most 1000 vortices, one flow step per mechanics step) or
+      "paper" (at most 6000 vortices, flow steps of 0.01 s with the vortex-vortex sums once
+      per 0.1 s, about 40 steps/s); vortex mode only.
+    - ``inversion_limit``: the rim's height above the apex, as a fraction of the half rod,
+      that counts as an inverted canopy (default 0.05).
     - ``render_mode``: "rgb_array" (uint8 H x W x 3, headless) or "human" (a matplotlib
       window); ``metadata["render_fps"]`` is 1 / control_dt.
 
@@ -152,7 +160,8 @@ class ParachuteDescentEnv(gym.Env):
                  control_dt: float = 0.1, episode_seconds: float = 30.0,
                  reward_weights: dict | None = None, actuator_stroke: float = 0.1,
                  actuator_rate: float = 1.0, cord_strain_limit: float = 10.0,
-                 failure_penalty: float = 10.0, render_mode: str | None = None):
+                 failure_penalty: float = 10.0, inversion_limit: float = 0.05,
+                 render_mode: str | None = None):
         if scenario not in SCENARIOS:
             raise InvalidParameterError("scenario", scenario, f"must be one of {SCENARIOS}")
         if aero not in ("lumped", "vortex"):
@@ -180,6 +189,7 @@ class ParachuteDescentEnv(gym.Env):
         self.actuator_rate = check_positive("actuator_rate", actuator_rate)
         self.cord_strain_limit = check_positive("cord_strain_limit", cord_strain_limit)
         self.failure_penalty = float(failure_penalty)
+        self.inversion_limit = check_positive("inversion_limit", inversion_limit)
         self.render_mode = render_mode
         self.metadata = dict(self.metadata, render_fps=1.0 / self.control_dt)
         low = np.array([b[2] for b in OBSERVATION_BOUNDS], dtype=np.float32)
@@ -274,7 +284,8 @@ class ParachuteDescentEnv(gym.Env):
         shape = self.sim.canopy_shape
         # depth of the cup: the rim's distance below O along the canopy axis (body frame)
         depth = -0.5 * float(shape.half1[-1, 1] + shape.half2[-1, 1])
-        if abs(state.pitch) > 0.5 * math.pi or depth < -0.05 * self.sim.params.half_length:
+        limit = self.inversion_limit * self.sim.params.half_length
+        if abs(state.pitch) > 0.5 * math.pi or depth < -limit:
             return f"inverted canopy (pitch {math.degrees(state.pitch):.1f} deg, " \
                    f"rim {-depth:.2f} m above the apex)"
         return None

@@ -110,6 +110,24 @@ def test_truncation_at_time_limit_and_termination_on_failure():
     assert np.all(np.isfinite(obs)) and math.isfinite(reward)
 
 
+def test_inversion_limit_sets_when_a_reversed_cup_ends_the_episode():
+    # regression (seed from the evaluation set): with the default 5 % the cords' first
+    # unloading reverses the cup at 5.1 s; the quasi-static rod recovers, and with 30 % the
+    # episode runs to its end
+    def run(**kwargs):
+        env = ParachuteDescentEnv(scenario="random", **kwargs)
+        env.reset(seed=20015)
+        for step in range(1, 301):
+            *_, terminated, truncated, info = env.step(np.zeros(2))
+            if terminated or truncated:
+                return step, terminated, info["failure"]
+        return step, terminated, info["failure"]
+
+    step, terminated, failure = run()
+    assert terminated and failure.startswith("inverted canopy") and step < 100
+    assert run(inversion_limit=0.3) == (300, False, None)
+
+
 def test_solver_failure_terminates_with_finite_observation(monkeypatch):
     from parachute_env.errors import ConvergenceError
 
@@ -129,7 +147,8 @@ def test_bad_arguments_raise():
     for kwargs, field in (({"scenario": "moon"}, "scenario"), ({"control_dt": 0.0}, "control_dt"),
                           ({"aero": "magic"}, "aero"), ({"render_mode": "ascii"}, "render_mode"),
                           ({"reward_weights": {"pitch": -1}}, "reward_weights"),
-                          ({"actuator_stroke": 2.0}, "actuator_stroke")):
+                          ({"actuator_stroke": 2.0}, "actuator_stroke"),
+                          ({"inversion_limit": 0.0}, "inversion_limit")):
         with pytest.raises(InvalidParameterError, match=field):
             ParachuteDescentEnv(**kwargs).reset(seed=0)
 
