@@ -8,8 +8,10 @@ import gymnasium as gym
 import numpy as np
 import pytest
 
+from parachute_env import InvalidParameterError
 from parachute_env.aero import Kinematics, VortexAero
 from parachute_env.flow import VortexFlow
+from parachute_env.params import ParachuteParams
 from parachute_env.simulator import Simulator
 
 
@@ -181,3 +183,24 @@ def test_vortex_mode_renders_the_vortices_headless():
     reds = np.sum((frame[..., 0] > 200) & (frame[..., 2] < 80))
     blues = np.sum((frame[..., 2] > 200) & (frame[..., 0] < 80))
     assert reds > 0 and blues > 0
+
+
+@pytest.mark.parametrize("kwargs, field", [
+    ({"relaxation": 0.0}, "relaxation"), ({"pressure_relaxation": 1.5}, "pressure_relaxation"),
+    ({"flow_substeps": 0}, "flow_substeps"), ({"flow_dt": -0.01}, "flow_dt"),
+    ({"min_speed": 0.0}, "min_speed"), ({"rng": 3}, "rng"), ({"slow_interval": 0}, "slow_interval"),
+    ({"fidelity": "ultra"}, "fidelity"),
+])
+def test_bad_vortex_aero_arguments_raise(kwargs, field):
+    with pytest.raises(InvalidParameterError, match=field):
+        VortexAero(ParachuteParams(), **kwargs)
+
+
+def test_paper_fidelity_flow_steps_follow_flow_dt():
+    # flow steps of at most 0.01 s whatever the mechanics step; the sum every 0.1 s
+    sim = Simulator.paper(1, aero="vortex", aero_options={"fidelity": "paper"})
+    assert sim.aero.flow_dt == 0.01 and sim.aero.config.slow_interval == 10
+    for dt, steps in ((0.1, 10), (0.05, 5), (0.025, 3)):
+        before = sim.aero.flow._steps
+        sim.step(dt)
+        assert sim.aero.flow._steps - before == steps
