@@ -338,7 +338,7 @@ class VortexFlow:
         su, sv = kernels.sheet_velocity_on_points(px, py, self._nodes, self.gamma)
         return np.column_stack([u + su + self._stream[0], v + sv + self._stream[1]])
 
-    def _vortex_velocity(self, dt):
+    def _vortex_velocity(self):
         """Velocities (N, 2) of the free vortices at the current time."""
         k = self.config.slow_interval
         blob_sheet = self.config.sheet_kernel == "blob"
@@ -443,7 +443,7 @@ class VortexFlow:
         gcum_old = self._gamma_cum
         # 1. advection (AB2, variable step: ratio r of this step to the last) with the
         #    velocities at the current time
-        u_now = self._vortex_velocity(dt)
+        u_now = self._vortex_velocity()
         prev = self._aux[:, 0:2]
         r = dt / self._prev_dt if self._prev_dt > 0.0 else 1.0
         disp = np.where(np.isnan(prev), dt * u_now,
@@ -478,7 +478,10 @@ class VortexFlow:
             perp -= np.array([gc @ y_adv[cross], -(gc @ x_adv[cross])])
             ang -= 0.5 * gc @ r2_adv[cross]
             keep = ~cross
+        removed = (xa[cross], ya[cross], g[cross]) if keep is not None else None
         self._commit_positions(xa, ya, u_now, keep)
+        if removed is not None:
+            self._forget(*removed)
         # 4. far field
         self._far_field(new_nodes)
         # 5. new geometry, free stream, shedding and bound sheet
@@ -543,6 +546,17 @@ class VortexFlow:
         self._aux = self._aux[keep]
         self._ids = self._ids[keep]
 
+    def _forget(self, x, y, g):
+        """Multi-rate: take removed vortices (x, y, g) out of the carried vortex-vortex
+        velocity of the others (their velocity now; the rate keeps their part until the next
+        evaluation). Removals of vortices that were not in the last evaluation need
+        nothing."""
+        if self.config.slow_interval == 1 or x.size == 0 or self.x.size == 0:
+            return
+        u, v = kernels.blob_velocity_on_points(self.x, self.y, x, y, g, self._delta2)
+        self._aux[:, 2] -= u
+        self._aux[:, 3] -= v
+
     def _far_field(self, nodes):
         """Remove far vortices into the reservoir; amalgamate in the wake to the budget."""
         cfg = self.config
@@ -554,9 +568,11 @@ class VortexFlow:
             self.reservoir += float(np.sum(self.g[gone]))
             self._reservoir_moment = self._reservoir_moment + np.array(
                 [self.g[gone] @ self.x[gone], self.g[gone] @ self.y[gone]])
+            removed = (self.x[gone], self.y[gone], self.g[gone])
             keep = ~gone
             self.x, self.y, self.g = self.x[keep], self.y[keep], self.g[keep]
             self._aux, self._ids = self._aux[keep], self._ids[keep]
+            self._forget(*removed)
         budget = cfg.max_vortices - 2  # room for the two nascent vortices
         cell, start = cfg.merge_cell * s, cfg.merge_distance * s
         for attempt in range(60):
