@@ -1,0 +1,84 @@
+"""Experiment: does vorticity created on the plate's leeward face lower the normal plate's C_D?
+
+Run:  python docs/experiments/backface_vorticity.py
+
+The vortex method sheds vorticity only at the two edges; the missing secondary vorticity
+of the back face is the usual explanation of its high drag (docs/validation.md). Here, on
+top of the edge shedding, every step puts one blob per panel at ``offset`` core sizes off
+the leeward face with the circulation that cancels ``share`` of the face's slip velocity
+(slip x panel length, Chorin's no-slip release; the bound sheet keeps Kelvin's theorem).
+Prints the mean C_D over tU/c in [20, 40] for a few settings (about 30 s). Not part of the
+package: it subclasses a private method of ``VortexFlow``.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from parachute_env.flow import FlowConfig, VortexFlow, kernels
+from parachute_env.flow.body import panel_geometry
+
+PLATE = np.array([[0.0, 0.5], [0.0, -0.5]])
+
+
+class BackFaceFlow(VortexFlow):
+    """VortexFlow with no-slip vorticity creation on the leeward face."""
+
+    share = 1.0
+    offset = 1.0
+
+    def _place_and_solve(self, nodes):
+        if self._solved and self.share > 0.0:
+            mid, t, n, length = panel_geometry(nodes)
+            side = np.where(n @ self._stream >= 0.0, 1.0, -1.0)
+            nb = n * side[:, None]  # the leeward normal
+            face = mid + 1e-6 * self.length * nb
+            slip = np.sum((self.velocity(face[:, 0], face[:, 1]) - self._body_vel) * t, axis=1)
+            pos = mid + self.offset * self.core * nb
+            # sign of the tangential velocity a unit blob at pos induces at its face point
+            sign = np.empty(mid.shape[0])
+            for j in range(mid.shape[0]):
+                u, v = kernels.blob_velocity_on_points(face[j:j + 1, 0].copy(),
+                                                       face[j:j + 1, 1].copy(),
+                                                       pos[j:j + 1, 0].copy(),
+                                                       pos[j:j + 1, 1].copy(), np.ones(1),
+                                                       self._delta2)
+                sign[j] = np.sign(u[0] * t[j, 0] + v[0] * t[j, 1])
+            gam = -self.share * slip * length * sign
+            ok = np.abs(gam) > 1e-12 * self.length
+            k = int(ok.sum())
+            self.x = np.concatenate([self.x, pos[ok, 0]])
+            self.y = np.concatenate([self.y, pos[ok, 1]])
+            self.g = np.concatenate([self.g, gam[ok]])
+            self._aux = np.concatenate([self._aux, np.full((k, self._aux.shape[1]), np.nan)])
+            self._ids = np.concatenate([self._ids, np.arange(self._next_id, self._next_id + k)])
+            self._next_id += k
+        return super()._place_and_solve(nodes)
+
+
+def mean_cd(share, offset, duration=40.0, dt=0.04):
+    BackFaceFlow.share, BackFaceFlow.offset = share, offset
+    flow = BackFaceFlow(PLATE, FlowConfig(max_vortices=6000, merge_cell=0.03,
+                                          far_distance=30.0))
+    cd = []
+    for i in range(round(duration / dt)):
+        t = (i + 1) * dt
+        cd.append(flow.advance(dt, (1.0, 0.2 if t <= 3.0 else 0.0)).cd)
+    cd = np.array(cd)
+    late = cd[round(20.0 / dt):]
+    return late.mean(), late.std(), abs(flow.circulation()["total"])
+
+
+def main():
+    print("share  offset  mean C_D [20, 40]  std  |Kelvin|  time")
+    for share, offset in ((0.0, 1.0), (1.0, 1.0), (1.0, 3.0)):
+        t = time.perf_counter()
+        m, s, k = mean_cd(share, offset)
+        print(f"{share:5.1f}  {offset:6.1f}  {m:17.3f}  {s:4.2f}  {k:8.1e}  "
+              f"{time.perf_counter() - t:4.0f} s", flush=True)
+
+
+if __name__ == "__main__":
+    main()
