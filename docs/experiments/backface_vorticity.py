@@ -1,18 +1,20 @@
 """Experiment: does vorticity created on the plate's leeward face lower the normal plate's C_D?
 
-Run:  python docs/experiments/backface_vorticity.py
+Run:  python docs/experiments/backface_vorticity.py [--both-faces]
 
 The vortex method sheds vorticity only at the two edges; the missing secondary vorticity
 of the back face is the usual explanation of its high drag (docs/validation.md). Here, on
 top of the edge shedding, every step puts one blob per panel at ``offset`` core sizes off
 the leeward face with the circulation that cancels ``share`` of the face's slip velocity
-(slip x panel length, Chorin's no-slip release; the bound sheet keeps Kelvin's theorem).
-Prints the mean C_D over tU/c in [20, 40] for a few settings (about 30 s). Not part of the
-package: it subclasses a private method of ``VortexFlow``.
+(slip x panel length, Chorin's no-slip release; the bound sheet keeps Kelvin's theorem);
+``--both-faces`` releases on the windward face too. Prints the mean C_D over tU/c in
+[20, 40] for a few settings (about 30 s). Not part of the package: it subclasses a private
+method of ``VortexFlow``.
 """
 
 from __future__ import annotations
 
+import argparse
 import time
 
 import numpy as np
@@ -28,14 +30,20 @@ class BackFaceFlow(VortexFlow):
 
     share = 1.0
     offset = 1.0
+    both_faces = False
 
     def _place_and_solve(self, nodes):
         if self._solved and self.share > 0.0:
             mid, t, n, length = panel_geometry(nodes)
             side = np.where(n @ self._stream >= 0.0, 1.0, -1.0)
-            nb = n * side[:, None]  # the leeward normal
+            body_vel = self._body_vel
+            if self.both_faces:
+                mid, t, n, length, body_vel = (np.concatenate([a, a]) for a in
+                                               (mid, t, n, length, body_vel))
+                side = np.concatenate([side, -side])
+            nb = n * side[:, None]  # the leeward normal (and the windward one)
             face = mid + 1e-6 * self.length * nb
-            slip = np.sum((self.velocity(face[:, 0], face[:, 1]) - self._body_vel) * t, axis=1)
+            slip = np.sum((self.velocity(face[:, 0], face[:, 1]) - body_vel) * t, axis=1)
             pos = mid + self.offset * self.core * nb
             # sign of the tangential velocity a unit blob at pos induces at its face point
             sign = np.empty(mid.shape[0])
@@ -72,8 +80,14 @@ def mean_cd(share, offset, duration=40.0, dt=0.04):
 
 
 def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--both-faces", action="store_true")
+    args = parser.parse_args()
+    BackFaceFlow.both_faces = args.both_faces
+    settings = ((1.0, 1.0), (1.0, 3.0), (0.5, 3.0)) if args.both_faces else \
+        ((0.0, 1.0), (1.0, 1.0), (1.0, 3.0))
     print("share  offset  mean C_D [20, 40]  std  |Kelvin|  time")
-    for share, offset in ((0.0, 1.0), (1.0, 1.0), (1.0, 3.0)):
+    for share, offset in settings:
         t = time.perf_counter()
         m, s, k = mean_cd(share, offset)
         print(f"{share:5.1f}  {offset:6.1f}  {m:17.3f}  {s:4.2f}  {k:8.1e}  "
