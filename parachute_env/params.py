@@ -10,6 +10,7 @@ and :func:`paper_initial_state`.
 from __future__ import annotations
 
 import math
+import numbers
 from dataclasses import dataclass, fields, replace
 
 from .errors import InvalidParameterError
@@ -19,6 +20,7 @@ __all__ = [
     "ParachuteParams",
     "SolverOptions",
     "check_finite",
+    "check_integer",
     "check_nonnegative",
     "check_positive",
     "check_vector",
@@ -53,6 +55,14 @@ def check_nonnegative(name: str, value: float) -> float:
     if v < 0.0:
         raise InvalidParameterError(name, value, "must be >= 0")
     return v
+
+
+def check_integer(name: str, value, minimum: int) -> int:
+    """``value`` as an int if it is an integer (not a bool) >= ``minimum``; else
+    InvalidParameterError naming ``name``."""
+    if isinstance(value, bool) or not isinstance(value, numbers.Integral) or value < minimum:
+        raise InvalidParameterError(name, value, f"must be an integer >= {minimum}")
+    return int(value)
 
 
 def check_vector(name: str, value, length: int = 2) -> tuple[float, ...]:
@@ -143,9 +153,8 @@ class ParachuteParams:
             b = check_positive("bending_stiffness", self.bending_stiffness)
         object.__setattr__(self, "bending_stiffness", b)
         object.__setattr__(self, "wind", check_vector("wind", self.wind))
-        n = self.nodes_per_half
-        if isinstance(n, bool) or not isinstance(n, int) or n < 3:
-            raise InvalidParameterError("nodes_per_half", n, "must be an integer >= 3")
+        object.__setattr__(self, "nodes_per_half",
+                           check_integer("nodes_per_half", self.nodes_per_half, 3))
 
     @property
     def rod_mass(self) -> float:
@@ -215,9 +224,7 @@ class SolverOptions:
             object.__setattr__(self, "substep_safety",
                                check_positive("substep_safety", self.substep_safety))
         for name in ("max_shape_iterations", "max_ode_substeps"):
-            n = getattr(self, name)
-            if isinstance(n, bool) or not isinstance(n, int) or n < 1:
-                raise InvalidParameterError(name, n, "must be a positive integer")
+            object.__setattr__(self, name, check_integer(name, getattr(self, name), 1))
 
 
 @dataclass(frozen=True)

@@ -37,7 +37,7 @@ import numpy as np
 
 from ..errors import InvalidParameterError
 from ..flow import FlowConfig, VortexFlow
-from ..params import ParachuteParams, check_finite, check_positive
+from ..params import ParachuteParams, check_finite, check_integer, check_positive
 from ..physics.canopy import CanopyShape, rotation
 from .base import Aerodynamics, AeroLoads, Kinematics
 from .lumped import stream_direction_body
@@ -109,10 +109,8 @@ class VortexAero(Aerodynamics):
             raise InvalidParameterError("params", params, "must be a ParachuteParams")
         self.params = params
         self.fidelity = fidelity
-        if flow_substeps is not None and (isinstance(flow_substeps, bool) or not isinstance(
-                flow_substeps, (int, np.integer)) or flow_substeps < 1):
-            raise InvalidParameterError("flow_substeps", flow_substeps, "must be an integer >= 1")
-        self.flow_substeps = None if flow_substeps is None else int(flow_substeps)
+        self.flow_substeps = None if flow_substeps is None else \
+            check_integer("flow_substeps", flow_substeps, 1)
         if flow_dt is None and flow_substeps is None:
             flow_dt = {"paper": 0.01}.get(fidelity)
         self.flow_dt = None if flow_dt is None else check_positive("flow_dt", flow_dt)

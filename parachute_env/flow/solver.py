@@ -41,7 +41,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..errors import InvalidParameterError, SimulationError
-from ..params import check_finite, check_nonnegative, check_positive, check_vector
+from ..params import check_finite, check_integer, check_nonnegative, check_positive, check_vector
 from ..physics.kernels import projected_width
 from . import kernels
 from .body import check_polyline, cosine_fractions, panel_geometry, resample
@@ -111,12 +111,8 @@ class FlowConfig:
     slow_interval: int = 1
 
     def __post_init__(self):
-        n = self.n_panels
-        if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 2:
-            raise InvalidParameterError("n_panels", n, "must be an integer >= 2")
-        n = self.max_vortices
-        if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 10:
-            raise InvalidParameterError("max_vortices", n, "must be an integer >= 10")
+        for name, minimum in (("n_panels", 2), ("max_vortices", 10), ("slow_interval", 1)):
+            object.__setattr__(self, name, check_integer(name, getattr(self, name), minimum))
         for name in ("core_size", "merge_distance", "merge_cell", "far_distance", "density"):
             check_positive(name, getattr(self, name))
         if not 0.0 < check_finite("nascent_fraction", self.nascent_fraction) <= 1.0:
@@ -126,9 +122,6 @@ class FlowConfig:
         if self.far_distance <= self.merge_distance:
             raise InvalidParameterError("far_distance", self.far_distance,
                                         "must exceed merge_distance")
-        n = self.slow_interval
-        if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
-            raise InvalidParameterError("slow_interval", n, "must be an integer >= 1")
         if self.sheet_kernel not in ("blob", "exact"):
             raise InvalidParameterError("sheet_kernel", self.sheet_kernel,
                                         "must be 'blob' or 'exact'")

@@ -19,7 +19,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import ConvergenceError, InvalidParameterError
-from ..params import check_finite
+from ..params import check_finite, check_integer
 from . import kernels
 
 __all__ = ["CantileverShape", "solve_cantilever"]
@@ -75,8 +75,7 @@ def _validate(length, bending_stiffness, tip_force, clamp_angle, normal_load,
         raise InvalidParameterError("tip_force", tip_force, "must be two finite numbers (Fx, Fy)")
     alpha = check_finite("clamp_angle", clamp_angle)
     w = check_finite("weight_per_length", weight_per_length)
-    if isinstance(n_nodes, bool) or not isinstance(n_nodes, (int, np.integer)) or n_nodes < 2:
-        raise InvalidParameterError("n_nodes", n_nodes, "must be an integer >= 2")
+    n_nodes = check_integer("n_nodes", n_nodes, 2)
     if normal_load is None:
         q = np.zeros(int(n_nodes))
     else:
