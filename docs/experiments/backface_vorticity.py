@@ -19,7 +19,7 @@ import time
 
 import numpy as np
 
-from parachute_env.flow import FlowConfig, VortexFlow, kernels
+from parachute_env.flow import FlowConfig, VortexFlow
 from parachute_env.flow.body import panel_geometry
 
 PLATE = np.array([[0.0, 0.5], [0.0, -0.5]])
@@ -45,15 +45,9 @@ class BackFaceFlow(VortexFlow):
             face = mid + 1e-6 * self.length * nb
             slip = np.sum((self.velocity(face[:, 0], face[:, 1]) - body_vel) * t, axis=1)
             pos = mid + self.offset * self.core * nb
-            # sign of the tangential velocity a unit blob at pos induces at its face point
-            sign = np.empty(mid.shape[0])
-            for j in range(mid.shape[0]):
-                u, v = kernels.blob_velocity_on_points(face[j:j + 1, 0].copy(),
-                                                       face[j:j + 1, 1].copy(),
-                                                       pos[j:j + 1, 0].copy(),
-                                                       pos[j:j + 1, 1].copy(), np.ones(1),
-                                                       self._delta2)
-                sign[j] = np.sign(u[0] * t[j, 0] + v[0] * t[j, 1])
+            # a counter-clockwise blob at pos induces e_z x (face - pos), along -e_z x nb, at
+            # its face point: the sign of its tangential velocity there
+            sign = -np.sign(t[:, 1] * nb[:, 0] - t[:, 0] * nb[:, 1])
             gam = -self.share * slip * length * sign
             ok = np.abs(gam) > 1e-12 * self.length
             k = int(ok.sum())
