@@ -32,7 +32,7 @@ class BackFaceFlow(VortexFlow):
     offset = 1.0
     both_faces = False
 
-    def _place_and_solve(self, nodes):
+    def _shed(self, nodes, release=True):
         if self._solved and self.share > 0.0:
             mid, t, n, length = panel_geometry(nodes)
             side = np.where(n @ self._stream >= 0.0, 1.0, -1.0)
@@ -50,14 +50,8 @@ class BackFaceFlow(VortexFlow):
             sign = -np.sign(t[:, 1] * nb[:, 0] - t[:, 0] * nb[:, 1])
             gam = -self.share * slip * length * sign
             ok = np.abs(gam) > 1e-12 * self.length
-            k = int(ok.sum())
-            self.x = np.concatenate([self.x, pos[ok, 0]])
-            self.y = np.concatenate([self.y, pos[ok, 1]])
-            self.g = np.concatenate([self.g, gam[ok]])
-            self._aux = np.concatenate([self._aux, np.full((k, self._aux.shape[1]), np.nan)])
-            self._ids = np.concatenate([self._ids, np.arange(self._next_id, self._next_id + k)])
-            self._next_id += k
-        return super()._place_and_solve(nodes)
+            self.free.append(pos[ok, 0], pos[ok, 1], gam[ok])
+        return super()._shed(nodes, release)
 
 
 def mean_cd(share, offset, duration=40.0, dt=0.04):

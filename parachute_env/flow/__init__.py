@@ -3,9 +3,18 @@
 - :class:`VortexFlow` with :class:`FlowConfig`: the solver; ``advance`` returns
   :class:`FlowLoads`.
 - :func:`fixed_body_history`: loads on a fixed body in a uniform stream over time.
+
+Modules: ``config`` (FlowConfig and its presets), ``body`` (the panels), ``vortices`` (the
+free vortices' arrays), ``advection`` (their velocities, direct and multi-rate), ``wall``
+(no-slip release), ``loads`` (impulse, pressure, coefficients), ``solver`` (the step),
+``kernels`` (the numba kernels).
 """
 
+from .config import FIDELITIES, FlowConfig
 from .history import fixed_body_history
-from .solver import FlowConfig, FlowLoads, VortexFlow
+from .loads import FlowLoads
+from .solver import VortexFlow
+from .vortices import FreeVortices
 
-__all__ = ["FlowConfig", "FlowLoads", "VortexFlow", "fixed_body_history"]
+__all__ = ["FIDELITIES", "FlowConfig", "FlowLoads", "FreeVortices", "VortexFlow",
+           "fixed_body_history"]

@@ -6,7 +6,8 @@ import numpy as np
 
 from ..params import check_positive
 from .body import check_polyline
-from .solver import FlowConfig, VortexFlow
+from .config import FlowConfig
+from .solver import VortexFlow
 
 __all__ = ["fixed_body_history"]
 

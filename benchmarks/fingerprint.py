@@ -1,0 +1,99 @@
+"""Fingerprints of reference trajectories, to show that a refactoring changes no result.
+
+Run:  python benchmarks/fingerprint.py [--save FILE.npz] [--compare FILE.npz]
+
+Runs, with fixed seeds: paper simulations 1 and 2 in lumped mode (30 s, risers moved in
+simulation 1), the env's random scenario with random actions in lumped (30 s) and vortex
+mode (15 s), paper simulation 1 in vortex mode at the fast (10 s) and paper fidelity (3 s),
+and the standalone vortex method around a normal plate, edge shedding (6 c/U) and the
+viscous option (2 c/U). Prints a SHA-256 digest of each trajectory (state, energy audit,
+momentum, shape, observations, rewards, coefficients); equal digests on two commits mean
+bit-for-bit equal results. ``--save`` keeps the arrays, ``--compare`` prints the largest
+relative difference against saved ones. Run it twice on one machine: numba kernels that are
+compiled anew (an empty cache) may round differently from cached ones.
+"""
+
+from __future__ import annotations
+
+import argparse
+import hashlib
+
+import numpy as np
+
+
+def _sim_rows(sim, steps, rest=None):
+    rows = []
+    for k in range(steps):
+        st = sim.step(0.1, rest_lengths=None if rest is None else rest(k))
+        rows.append(np.concatenate([
+            [st.time, st.pitch, st.pitch_rate], st.canopy_position, st.canopy_velocity,
+            st.cargo_position, st.cargo_velocity, st.tension, st.cord_lengths,
+            [st.drag_coefficient, st.lift_coefficient, st.projected_area, st.volume],
+            st.shape.ravel(), list(sim.energy().values()), sim.momentum()]))
+    return np.array(rows)
+
+
+def _env_rows(aero, steps):
+    from parachute_env.envs import ParachuteDescentEnv
+
+    env = ParachuteDescentEnv(scenario="random", aero=aero)
+    env.reset(seed=3)
+    rng = np.random.default_rng(5)
+    rows = []
+    for _ in range(steps):
+        obs, reward, terminated, truncated, _ = env.step(rng.uniform(-1, 1, 2))
+        rows.append(np.concatenate([obs.astype(float), [reward]]))
+        if terminated or truncated:
+            break
+    return np.array(rows)
+
+
+def trajectories() -> dict[str, np.ndarray]:
+    from parachute_env.flow import fixed_body_history
+    from parachute_env.simulator import Simulator
+
+    out = {
+        "lumped_paper1": _sim_rows(Simulator.paper(1), 300,
+                                   lambda k: (40 + 2 * np.sin(0.05 * k),
+                                              40 - 2 * np.sin(0.05 * k))),
+        "lumped_paper2": _sim_rows(Simulator.paper(2), 300),
+        "env_lumped_random": _env_rows("lumped", 300),
+        "env_vortex_random": _env_rows("vortex", 150),
+        "vortex_fast_paper1": _sim_rows(Simulator.paper(1, aero="vortex"), 100),
+        "vortex_paper_paper1": _sim_rows(Simulator.paper(1, aero="vortex",
+                                                         aero_options={"fidelity": "paper"}),
+                                         30),
+    }
+    plate = np.array([[0.0, 0.5], [0.0, -0.5]])
+    for name, kw in (("flow_plate_edges", {"duration": 6.0}),
+                     ("flow_plate_viscous", {"duration": 2.0, "dt": 0.02,
+                                             "fidelity": "viscous", "viscosity": 0.01})):
+        h = fixed_body_history(plate, 1.0, **kw)
+        out[name] = np.column_stack([h[k] for k in ("t", "cd", "cl", "cm", "n_vortices")])
+    return out
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--save", default=None)
+    parser.add_argument("--compare", default=None)
+    args = parser.parse_args()
+    out = trajectories()
+    for name, arr in out.items():
+        digest = hashlib.sha256(np.ascontiguousarray(arr).tobytes()).hexdigest()[:16]
+        print(f"{name:22s} {arr.shape!s:12s} {digest}")
+    if args.save:
+        np.savez(args.save, **out)
+    if args.compare:
+        ref = np.load(args.compare)
+        for name, arr in out.items():
+            other = ref[name]
+            if other.shape != arr.shape:
+                print(f"{name:22s} shape {other.shape} -> {arr.shape}")
+                continue
+            rel = np.max(np.abs(arr - other) / (np.abs(other) + 1e-12))
+            print(f"{name:22s} largest relative difference {rel:.3g}")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,127 @@
+"""Numerical parameters of the vortex method (:class:`FlowConfig`) and its presets."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from ..errors import InvalidParameterError
+from ..params import check_finite, check_integer, check_nonnegative, check_positive
+
+__all__ = ["CREATION_MODES", "DIFFUSION_MODES", "FIDELITIES", "FlowConfig"]
+
+DIFFUSION_MODES = ("random_walk", "core_spreading", "none")
+CREATION_MODES = ("edges", "no_slip")
+#: the presets of :meth:`FlowConfig.fidelity`; the coupled model and the env accept the same
+FIDELITIES = ("fast", "paper", "viscous")
+_PRESETS = {"fast": {}, "paper": {"max_vortices": 6000, "merge_cell": 0.03, "far_distance": 30.0},
+            "viscous": {"creation": "no_slip", "core_size": 0.02, "max_vortices": 8000,
+                        "merge_distance": 1.5, "merge_cell": 0.03, "far_distance": 30.0}}
+
+
+@dataclass(frozen=True)
+class FlowConfig:
+    """Numerical parameters of the vortex method. Lengths are in units of the body's arc
+    length S (the plate's chord), so a configuration fits a body in any unit.
+
+    Attributes
+    ----------
+    n_panels : int
+        M, number of panels on the body.
+    core_size : float
+        Blob core delta / S.
+    nascent_fraction : float
+        Placement of a new vortex: this fraction of the way from the edge to the previous
+        vortex shed there.
+    max_vortices : int
+        Upper bound of the free vortex count (merging grows its cells to respect it).
+    merge_distance : float
+        Distance from the body centre / S beyond which vortices may be amalgamated.
+    merge_cell : float
+        Cell side / S for amalgamation at ``merge_distance``; it grows linearly with the
+        distance from the body (cell = merge_cell * d / merge_distance).
+    far_distance : float
+        Distance / S beyond which vortices are removed (their circulation is kept).
+    density : float
+        Fluid density rho (kg/m^3 in SI).
+    viscosity : float
+        Kinematic viscosity nu (m^2/s in SI, or the body's units^2 per time unit).
+    diffusion : str
+        "random_walk" (default), "core_spreading" or "none".
+    seed : int or None
+        Seed of the random walk's ``numpy.random.Generator`` when none is given.
+    sheet_kernel : str
+        "blob" (default): the bound sheet's velocity on free vortices regularized with the
+        blob core; "exact": its closed form.
+    creation : str
+        Where vorticity enters the flow. "edges" (default): inviscid shedding at the two
+        sharp edges only, with the Kutta-type edge condition. "no_slip": the viscous vortex
+        method of Chorin and Spalart (the paper's): no edge condition; every step the slip
+        velocity left on each face of the body is released into the flow as one blob per
+        panel and face, ``release_height`` cores off the face, which the random walk then
+        diffuses; needs ``viscosity`` > 0 and ``diffusion="random_walk"``.
+    release_height : float
+        Distance of the blobs released by "no_slip" from the face, in blob cores.
+    slow_interval : int
+        Multi-rate advection (default 1: off). With k > 1 the velocity S that the free
+        vortices induce on each other, the O(N^2) sum, is evaluated every k steps together
+        with its time derivative (in the same pass) for the vortices that exist then, and
+        carried through the k steps as S + (t - t_k) dS/dt (second order in k dt); the bound
+        sheet's and the free stream's velocity and every interaction with a vortex born
+        since are evaluated every step. The near-body dynamics keeps the short step; the
+        vortex-vortex interaction has about the accuracy of a step k dt.
+    """
+
+    n_panels: int = 40
+    core_size: float = 0.03
+    nascent_fraction: float = 1.0 / 3.0
+    max_vortices: int = 1000
+    merge_distance: float = 3.0
+    merge_cell: float = 0.08
+    far_distance: float = 20.0
+    density: float = 1.0
+    viscosity: float = 0.0
+    diffusion: str = "random_walk"
+    seed: int | None = 0
+    sheet_kernel: str = "blob"
+    slow_interval: int = 1
+    creation: str = "edges"
+    release_height: float = 0.5
+
+    def __post_init__(self):
+        for name, minimum in (("n_panels", 2), ("max_vortices", 10), ("slow_interval", 1)):
+            object.__setattr__(self, name, check_integer(name, getattr(self, name), minimum))
+        for name in ("core_size", "merge_distance", "merge_cell", "far_distance", "density"):
+            check_positive(name, getattr(self, name))
+        if not 0.0 < check_finite("nascent_fraction", self.nascent_fraction) <= 1.0:
+            raise InvalidParameterError("nascent_fraction", self.nascent_fraction,
+                                        "must lie in (0, 1]")
+        check_nonnegative("viscosity", self.viscosity)
+        if self.far_distance <= self.merge_distance:
+            raise InvalidParameterError("far_distance", self.far_distance,
+                                        "must exceed merge_distance")
+        if self.sheet_kernel not in ("blob", "exact"):
+            raise InvalidParameterError("sheet_kernel", self.sheet_kernel,
+                                        "must be 'blob' or 'exact'")
+        if self.diffusion not in DIFFUSION_MODES:
+            raise InvalidParameterError("diffusion", self.diffusion,
+                                        f"must be one of {DIFFUSION_MODES}")
+        if self.creation not in CREATION_MODES:
+            raise InvalidParameterError("creation", self.creation,
+                                        f"must be one of {CREATION_MODES}")
+        check_positive("release_height", self.release_height)
+        if self.creation == "no_slip" and (self.viscosity <= 0.0
+                                           or self.diffusion != "random_walk"):
+            raise InvalidParameterError(
+                "creation", self.creation,
+                "needs viscosity > 0 and diffusion='random_walk' (got viscosity="
+                f"{self.viscosity!r}, diffusion={self.diffusion!r}): the random walk carries "
+                "the released vorticity off the wall")
+
+    @classmethod
+    def fidelity(cls, name: str, **overrides) -> FlowConfig:
+        """Presets: "fast" (at most 1000 vortices), "paper" (6000, as in the paper), or
+        "viscous" (``creation="no_slip"`` with 8000; give ``viscosity``, e.g. U c / Re)."""
+        if name not in _PRESETS:
+            raise InvalidParameterError("fidelity", name, f"must be one of {FIDELITIES}")
+        return cls(**{**_PRESETS[name], **overrides})
+

@@ -1,0 +1,131 @@
+"""The vortex method's loads as pure functions of the flow's state (Eqs. 25, 29).
+
+- the impulse of the bound sheet (:func:`bound_impulse`), which with the free vortices'
+  gives the force F = -rho dI/dt and the moment from the angular impulse (Eq. 25);
+- the circulation Gamma(s) from edge 0 (:func:`cumulative_circulation`) and the unsteady
+  Bernoulli pressure jump on each panel (:func:`pressure_jump`, the load of Eq. 29);
+- the coefficients on the projected width (:func:`flow_loads`), returned as
+  :class:`FlowLoads`.
+
+Array in, array out; lengths, velocities and densities in the flow's units.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..errors import SimulationError
+from ..physics.kernels import projected_width
+from .body import panel_geometry
+
+__all__ = ["FlowLoads", "bound_impulse", "cumulative_circulation", "flow_loads",
+           "pressure_jump"]
+
+
+@dataclass(frozen=True)
+class FlowLoads:
+    """Loads on the body after one step (per unit span; SI if the inputs are SI).
+
+    Attributes
+    ----------
+    force : ndarray (2,)
+        Force on the body from the impulse theorem, N/m.
+    moment : float
+        Moment about ``moment_point``, counter-clockwise positive, N m/m.
+    pressure_force, pressure_moment : ndarray (2,), float
+        The same from integrating the pressure jump.
+    pressure_jump : ndarray (M,)
+        p_minus - p_plus on each panel, Pa: positive pushes the body along its left normal
+        (as traversed from its first point).
+    cd, cl, cm : float
+        Force along and normal (+90 deg) to the free stream and moment, over 1/2 rho U^2 c
+        (c^2 for cm), c the body's projected width normal to the stream; 0 when U = 0.
+    width : float
+        c, m.
+    n_vortices : int
+        Free vortices after the step.
+    circulation : dict
+        "bound", "free", "reservoir" and "total" circulation, m^2/s.
+    """
+
+    force: np.ndarray
+    moment: float
+    pressure_force: np.ndarray
+    pressure_moment: float
+    pressure_jump: np.ndarray
+    cd: float
+    cl: float
+    cm: float
+    width: float
+    n_vortices: int
+    circulation: dict = field(default_factory=dict)
+
+
+
+def bound_impulse(nodes, gamma):
+    """Linear impulse (sum G y, -sum G x) and angular impulse sum G |x|^2 / 2 of a sheet of
+    nodal strengths ``gamma`` (M + 1,), linear on each panel of ``nodes`` (M + 1, 2), about
+    the origin of ``nodes`` (exact for linear gamma)."""
+    ga, gb = gamma[:-1], gamma[1:]
+    a, b = nodes[:-1], nodes[1:]
+    length = np.hypot(*(b - a).T)
+    # int gamma x ds for linear gamma and linear x
+    first = (length[:, None] / 6.0) * (2 * ga[:, None] * a + ga[:, None] * b
+                                       + gb[:, None] * a + 2 * gb[:, None] * b)
+    fx, fy = first[:, 0].sum(), first[:, 1].sum()
+    # int gamma |x|^2 ds / 2 by Simpson's rule (exact: cubic)
+    mid = 0.5 * (a + b)
+    gm = 0.5 * (ga + gb)
+    sq = (ga * np.sum(a * a, axis=1) + 4 * gm * np.sum(mid * mid, axis=1)
+          + gb * np.sum(b * b, axis=1)) * length / 6.0
+    return np.array([fy, -fx]), 0.5 * float(sq.sum())
+
+
+def cumulative_circulation(nodes, gamma, shed_from_edge0):
+    """Gamma(s) at the panel midpoints: the circulation shed by edge 0 plus the bound
+    sheet's from edge 0 to s."""
+    _, _, _, length = panel_geometry(nodes)
+    ga, gb = gamma[:-1], gamma[1:]
+    full = 0.5 * length * (ga + gb)
+    before = np.concatenate([[0.0], np.cumsum(full)[:-1]])
+    return shed_from_edge0 + before + length * (3 * ga + gb) / 8.0
+
+
+def pressure_jump(geometry, sheet, slip, cumulative, cumulative_old, dt, density, point):
+    """Unsteady Bernoulli on the sheet (Eq. 29's pressure):
+    p_minus - p_plus = -rho (gamma u_t + dGamma(s)/dt) on each panel, with ``geometry`` the
+    panels' (midpoints, tangents, normals, lengths) of ``panel_geometry``, ``sheet`` their mean
+    strength, ``slip`` the tangential velocity relative to the body there and ``cumulative``
+    Gamma(s) now and a step dt ago. Returns (dp (M,), its force (2,), its moment about
+    ``point``)."""
+    mid, _t, n, length = geometry
+    dp = -density * (sheet * slip + (cumulative - cumulative_old) / dt)
+    f = np.sum((dp * length)[:, None] * n, axis=0)
+    r = mid - point
+    mom = float(np.sum(dp * length * (r[:, 0] * n[:, 1] - r[:, 1] * n[:, 0])))
+    return dp, f, mom
+
+
+def flow_loads(force, moment, pforce, pmoment, dp, nodes, stream, density, n_vortices,
+               circulation) -> FlowLoads:
+    """The step's loads with their coefficients over 1/2 rho U^2 c (c^2 for the moment), c
+    the body's projected width normal to the free stream U."""
+    speed = math.hypot(stream[0], stream[1])
+    if speed > 0.0:
+        d = stream / speed
+        width = float(projected_width(nodes, d[0], d[1]))
+        q = 0.5 * density * speed * speed
+        cd = float(force @ d) / (q * width)
+        cl = float(force @ np.array([-d[1], d[0]])) / (q * width)
+        cm = float(moment) / (q * width * width)
+    else:
+        width = float(np.ptp(nodes[:, 0]))
+        cd = cl = cm = 0.0
+    if not (np.all(np.isfinite(force)) and np.isfinite(moment) and np.all(np.isfinite(dp))):
+        raise SimulationError("vortex method: non-finite loads")
+    return FlowLoads(force=force, moment=float(moment), pressure_force=pforce,
+                     pressure_moment=pmoment, pressure_jump=dp, cd=cd, cl=cl, cm=cm,
+                     width=width, n_vortices=n_vortices, circulation=circulation)
