@@ -1,91 +1,10 @@
-"""Train the SB3 PPO baseline on ParachuteDescent-v0.
+"""Train the SB3 PPO baseline on ParachuteDescent-v0: ``python train.py --help``.
 
-Run:  python train.py [--timesteps N] [--seed S] [--n-envs K] [--env-kwargs key=value ...]
-                      [--out DIR] [--init-from RUN_DIR]
-
-Hyperparameters come from ``agents/hyperparams/ppo.yml`` (RL Zoo style); the options override
-them. The run folder (default ``runs/ppo_<seed>``) keeps config.yml (resolved config, seed,
-command line), model.zip, vecnormalize.pkl, checkpoints, the evaluation log, monitor logs, a
-learning-curve PNG and an evaluation table against the passive and PD controllers.
+The code is :mod:`agents.train` (installed with the package, also as the command
+``parachute-train``); this file runs it from a checkout.
 """
 
-from __future__ import annotations
-
-import argparse
-import glob
-import os
-
-import numpy as np
-
-from agents.kwargs import parse_kwargs
-
-
-def learning_curve(run_dir: str, path: str):
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, ax = plt.subplots(figsize=(6, 3.5))
-    for f in sorted(glob.glob(os.path.join(run_dir, "monitor", "*.monitor.csv"))):
-        data = np.genfromtxt(f, delimiter=",", skip_header=2)
-        if data.ndim < 2 or data.shape[0] == 0:
-            continue
-        steps = np.cumsum(data[:, 1])
-        ax.plot(steps, data[:, 0], lw=0.8, label=os.path.basename(f).split(".")[0])
-    ax.set(xlabel="environment steps (per env)", ylabel="episode return",
-           title="PPO on ParachuteDescent-v0")
-    ax.legend(fontsize=7)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-
-
-def main(argv=None):
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--timesteps", type=int, default=None)
-    parser.add_argument("--seed", type=int, default=0)
-    parser.add_argument("--n-envs", type=int, default=None)
-    parser.add_argument("--env-kwargs", nargs="*", default=None)
-    parser.add_argument("--out", default=None)
-    parser.add_argument("--eval-episodes", type=int, default=5)
-    parser.add_argument("--init-from", default=None,
-                        help="run folder to fine-tune from (model.zip, vecnormalize.pkl)")
-    args = parser.parse_args(argv)
-
-    from agents.controllers import PassiveController, PDController
-    from agents.evaluate import COLUMNS, evaluate
-    from agents.ppo import PPOPolicy, load_hyperparams, train
-
-    config = load_hyperparams(n_timesteps=args.timesteps, n_envs=args.n_envs,
-                              env_kwargs=parse_kwargs(args.env_kwargs))
-    run_dir = args.out or os.path.join("runs", f"ppo_{args.seed}")
-    try:
-        import rich  # noqa: F401
-        import tqdm  # noqa: F401
-
-        progress = True
-    except ImportError:
-        progress = False
-    train(config, args.seed, run_dir, progress_bar=progress, init_from=args.init_from)
-    learning_curve(run_dir, os.path.join(run_dir, "learning_curve.png"))
-    policies = {"passive": PassiveController(), "PD": PDController(),
-                "PPO": PPOPolicy(run_dir)}
-    lines = ["| " + " | ".join(COLUMNS) + " |", "|" + "---|" * len(COLUMNS)]
-    for scenario in ("random", "paper2"):
-        for name, policy in policies.items():
-            row = {"controller": name, "scenario": scenario,
-                   **evaluate(policy, scenario, args.eval_episodes, 20_000,
-                              {k: v for k, v in config["env_kwargs"].items()
-                               if k != "scenario"})}
-            lines.append("| " + " | ".join(f"{row[c]:.3f}" if isinstance(row[c], float)
-                                           else str(row[c]) for c in COLUMNS) + " |")
-    table = "\n".join(lines)
-    with open(os.path.join(run_dir, "evaluation.md"), "w") as f:
-        f.write(table + "\n")
-    print(table)
-    print(f"run folder: {run_dir}")
-
+from agents.train import main
 
 if __name__ == "__main__":
     main()

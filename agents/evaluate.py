@@ -26,10 +26,26 @@ from parachute_env.envs import ParachuteDescentEnv
 from .controllers import PassiveController, PDController
 from .kwargs import parse_kwargs
 
-__all__ = ["COLUMNS", "evaluate", "run_episode"]
+__all__ = ["COLUMNS", "evaluate", "markdown_table", "run_episode"]
 
 COLUMNS = ("controller", "scenario", "episodes", "mean_return", "rms_pitch_deg",
            "rms_swing_deg", "peak_pitch_after_10s_deg", "actuator_travel_m", "failures")
+
+
+def _cell(value) -> str:
+    return f"{value:.3f}" if isinstance(value, float) else str(value)
+
+
+def table_row(row: dict, columns=COLUMNS, sep=" | ") -> str:
+    """One row of the evaluation table (floats with three decimals)."""
+    return sep.join(_cell(row[c]) for c in columns)
+
+
+def markdown_table(rows, columns=COLUMNS) -> str:
+    """The evaluation rows as a Markdown table."""
+    lines = ["| " + " | ".join(columns) + " |", "|" + "---|" * len(columns)]
+    lines += ["| " + table_row(row, columns) + " |" for row in rows]
+    return "\n".join(lines)
 
 
 def run_episode(policy, scenario: str, seed: int, env_kwargs=None) -> dict:
@@ -96,17 +112,13 @@ def main(argv=None):
             row = {"controller": name, "scenario": scenario,
                    **evaluate(policy, scenario, args.episodes, args.seed0, env_kwargs)}
             rows.append(row)
-            print(" | ".join(f"{row[c]:.3f}" if isinstance(row[c], float) else str(row[c])
-                             for c in COLUMNS), flush=True)
+            print(table_row(row), flush=True)
     with open(os.path.join(args.out, "evaluation.csv"), "w", newline="") as f:
         writer = csv.DictWriter(f, fieldnames=COLUMNS)
         writer.writeheader()
         writer.writerows(rows)
     with open(os.path.join(args.out, "evaluation.md"), "w") as f:
-        f.write("| " + " | ".join(COLUMNS) + " |\n|" + "---|" * len(COLUMNS) + "\n")
-        for row in rows:
-            f.write("| " + " | ".join(f"{row[c]:.3f}" if isinstance(row[c], float)
-                                      else str(row[c]) for c in COLUMNS) + " |\n")
+        f.write(markdown_table(rows) + "\n")
     _traces(policies, args.scenarios[-1], args.seed0, os.path.join(args.out, "traces.png"),
             env_kwargs)
     print(f"wrote {args.out}/evaluation.md, evaluation.csv, traces.png")

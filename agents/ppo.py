@@ -15,9 +15,11 @@ import yaml
 
 from parachute_env import ENV_ID
 
-__all__ = ["build", "load_hyperparams", "make_env_fn", "train"]
+__all__ = ["PPOPolicy", "build", "load_hyperparams", "make_env_fn", "ppo_kwargs", "train"]
 
 HYPERPARAMS = os.path.join(os.path.dirname(__file__), "hyperparams", "ppo.yml")
+# the YAML keys that set up the run; every other key is an argument of SB3's PPO
+RUN_KEYS = ("env_kwargs", "normalize", "n_envs", "n_timesteps", "policy")
 
 
 def load_hyperparams(env_id: str = ENV_ID, path: str = HYPERPARAMS, **overrides) -> dict:
@@ -48,6 +50,23 @@ def make_env_fn(env_kwargs: dict, seed: int, monitor_dir: str | None = None):
     return _make
 
 
+def ppo_kwargs(config: dict) -> dict:
+    """The config's arguments of ``stable_baselines3.PPO``: every key but ``RUN_KEYS``,
+    passed through as RL Zoo does. A key that PPO does not take (a typo) raises ValueError
+    naming it."""
+    import inspect
+
+    from stable_baselines3 import PPO
+
+    kwargs = {k: v for k, v in config.items() if k not in RUN_KEYS}
+    accepted = set(inspect.signature(PPO.__init__).parameters) - {"self", "policy", "env"}
+    unknown = sorted(set(kwargs) - accepted)
+    if unknown:
+        raise ValueError(f"hyperparameters {unknown} are not arguments of "
+                         f"stable_baselines3.PPO (nor run keys {RUN_KEYS})")
+    return kwargs
+
+
 def build(config: dict, seed: int, run_dir: str):
     """(model, training VecEnv, evaluation VecEnv) for a config and a seed."""
     from stable_baselines3 import PPO
@@ -62,9 +81,7 @@ def build(config: dict, seed: int, run_dir: str):
     if config.get("normalize", False):
         venv = VecNormalize(venv, norm_obs=True, norm_reward=True)
         eval_env = VecNormalize(eval_env, norm_obs=True, norm_reward=False, training=False)
-    keys = ("n_steps", "batch_size", "n_epochs", "gamma", "gae_lambda", "learning_rate",
-            "clip_range", "ent_coef")
-    kwargs = {k: config[k] for k in keys if k in config}
+    kwargs = {"seed": seed, "verbose": 0, "device": "cpu", **ppo_kwargs(config)}
     tensorboard = None
     try:
         import tensorboard as _  # noqa: F401
@@ -72,9 +89,8 @@ def build(config: dict, seed: int, run_dir: str):
         tensorboard = os.path.join(run_dir, "tensorboard")
     except ImportError:
         pass
-    model = PPO(config.get("policy", "MlpPolicy"), venv, seed=seed, verbose=0,
-                policy_kwargs=config.get("policy_kwargs"), tensorboard_log=tensorboard,
-                device="cpu", **kwargs)
+    kwargs.setdefault("tensorboard_log", tensorboard)
+    model = PPO(config.get("policy", "MlpPolicy"), venv, **kwargs)
     return model, venv, eval_env
 
 
@@ -93,13 +109,10 @@ def train(config: dict, seed: int, run_dir: str, progress_bar: bool = True,
                         "init_from": init_from, **config}, f, sort_keys=False)
     model, venv, eval_env = build(config, seed, run_dir)
     if init_from is not None:
-        import pickle
-
         model.set_parameters(os.path.join(init_from, "model.zip"), device="cpu")
         stats = os.path.join(init_from, "vecnormalize.pkl")
         if isinstance(venv, VecNormalize) and os.path.exists(stats):
-            with open(stats, "rb") as f:
-                saved = pickle.load(f)
+            saved = VecNormalize.load(stats, venv.venv)
             venv.obs_rms, venv.ret_rms = saved.obs_rms, saved.ret_rms
 
     class SyncNormalization(EvalCallback):
@@ -131,24 +144,24 @@ class PPOPolicy:
     normalizing observations with the saved statistics."""
 
     def __init__(self, path: str):
-        import pickle
-
         from stable_baselines3 import PPO
+        from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
 
         self.model = PPO.load(os.path.join(path, "model.zip"), device="cpu")
         self.norm = None
         stats = os.path.join(path, "vecnormalize.pkl")
         if os.path.exists(stats):
-            with open(stats, "rb") as f:
-                self.norm = pickle.load(f)
+            # SB3's own loader, on a placeholder env with the same spaces (never stepped)
+            placeholder = DummyVecEnv([make_env_fn({"aero": "lumped"}, 0)])
+            self.norm = VecNormalize.load(stats, placeholder)
+            self.norm.training = False
+            self.norm.norm_reward = False
 
     def predict(self, observation, state=None, episode_start=None, deterministic=True):
         import numpy as np
 
         obs = np.asarray(observation, dtype=np.float32)
         if self.norm is not None:
-            rms = self.norm.obs_rms
-            obs = np.clip((obs - rms.mean) / np.sqrt(rms.var + self.norm.epsilon),
-                          -self.norm.clip_obs, self.norm.clip_obs).astype(np.float32)
+            obs = self.norm.normalize_obs(obs).astype(np.float32)
         action, _ = self.model.predict(obs, deterministic=deterministic)
         return action, None

@@ -1,6 +1,6 @@
 """Fingerprints of reference trajectories, to show that a refactoring changes no result.
 
-Run:  python benchmarks/fingerprint.py [--save FILE.npz] [--compare FILE.npz]
+Run:  python benchmarks/fingerprint.py [--save FILE.npz] [--compare FILE.npz] [--noise N]
 
 Runs, with fixed seeds: paper simulations 1 and 2 in lumped mode (30 s, risers moved in
 simulation 1), the env's random scenario with random actions in lumped (30 s) and vortex
@@ -11,6 +11,12 @@ momentum, shape, observations, rewards, coefficients); equal digests on two comm
 bit-for-bit equal results. ``--save`` keeps the arrays, ``--compare`` prints the largest
 relative difference against saved ones. Run it twice on one machine: numba kernels that are
 compiled anew (an empty cache) may round differently from cached ones.
+
+Vortex-mode results are chaotic: any change of rounding changes the trajectory. ``--noise N``
+prints, for N seeds of the vortex method's random walk, the mean and spread over seeds of
+30 s episodes of the env (paper1, paper2, random with the risers held): mean C_D over the
+last 10 s, RMS pitch and RMS swing, and the failures; a change that keeps these within the
+seed-to-seed spread keeps the physics.
 """
 
 from __future__ import annotations
@@ -73,10 +79,39 @@ def trajectories() -> dict[str, np.ndarray]:
     return out
 
 
+def noise(seeds: int) -> None:
+    from parachute_env.envs import ParachuteDescentEnv
+
+    print("scenario  mean C_D [20, 30] s    RMS pitch (deg)    RMS swing (deg)   failed")
+    for scenario in ("paper1", "paper2", "random"):
+        rows, failed = [], 0
+        for seed in range(seeds):
+            env = ParachuteDescentEnv(scenario=scenario, aero="vortex")
+            env.reset(seed=seed)
+            cd, pitch, swing = [], [], []
+            while True:
+                _, _, terminated, truncated, info = env.step(np.zeros(2))
+                cd.append(info["drag_coefficient"] if info["time"] > 20.0 else np.nan)
+                pitch.append(info["pitch"])
+                swing.append(info["swing"])
+                if terminated or truncated:
+                    failed += bool(terminated)
+                    break
+            rows.append([np.nanmean(cd) if np.any(np.isfinite(cd)) else np.nan,
+                         np.degrees(np.sqrt(np.mean(np.square(pitch)))),
+                         np.degrees(np.sqrt(np.mean(np.square(swing))))])
+        r = np.array(rows)
+        cells = "  ".join(f"{np.nanmean(r[:, k]):7.3f} +- {np.nanstd(r[:, k]):6.3f}"
+                          for k in range(3))
+        print(f"{scenario:8s}  {cells}   {failed}/{seeds}")
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--save", default=None)
     parser.add_argument("--compare", default=None)
+    parser.add_argument("--noise", type=int, default=0, metavar="N",
+                        help="also the seed-to-seed spread of vortex-mode episodes")
     args = parser.parse_args()
     out = trajectories()
     for name, arr in out.items():
@@ -93,6 +128,8 @@ def main():
                 continue
             rel = np.max(np.abs(arr - other) / (np.abs(other) + 1e-12))
             print(f"{name:22s} largest relative difference {rel:.3g}")
+    if args.noise:
+        noise(args.noise)
 
 
 if __name__ == "__main__":

@@ -24,6 +24,7 @@ from dataclasses import dataclass, fields
 import numpy as np
 
 from .aero import Aerodynamics, AeroLoads, Kinematics, make_aero
+from .aero.force_law import read_products, write_loads
 from .errors import ConvergenceError, InvalidParameterError, ParachuteError, SimulationError
 from .params import (
     InitialState,
@@ -37,6 +38,7 @@ from .physics import dynamics as dyn
 from .physics import kernels
 from .physics.canopy import CanopyShape, rotation
 from .physics.elastica import solve_cantilever
+from .records import field_slice
 
 __all__ = ["SimState", "Simulator"]
 
@@ -91,8 +93,21 @@ class SimState:
 
 _STATE_FIELDS = {f.name for f in fields(InitialState)}
 # the attributes a step changes (restored if it fails)
-_STEP_STATE = ("_y", "_pv", "_rest", "_theta_rel", "_h_hint", "_shape", "_time",
+_STEP_STATE = ("_y", "_rest", "_theta_rel", "_h_hint", "_shape", "_time",
                "_last_diff", "_last_aero_diff", "_loads", "_state")
+
+
+# fields of the ODE's parameter record in its float view (physics.dynamics.MECHANICS)
+_ROD_MASS = field_slice(dyn.MECHANICS, "rod_mass").start
+_REST = field_slice(dyn.MECHANICS, "rest_length")
+_BODY = field_slice(dyn.MECHANICS, "body")
+_BODY_RATE = field_slice(dyn.MECHANICS, "body_rate")
+_AERO = field_slice(dyn.MECHANICS, "aero")
+_ADDED_MASS = field_slice(dyn.MECHANICS, "aero", "added_mass")
+_COM = field_slice(dyn.BODY, "com")
+_AIR_MASS = field_slice(dyn.BODY, "air_mass").start
+_INERTIA = field_slice(dyn.BODY, "inertia").start
+_ENDS = field_slice(dyn.BODY, "ends")
 
 
 def _midpoint_rates(diff, last, dt):
@@ -175,14 +190,11 @@ class Simulator:
         self._last_diff = None
         self._last_aero_diff = None
         self._shape = CanopyShape.straight(p.half_length, p.nodes_per_half, p.rod_density)
-        self._pv = np.zeros(dyn.N_PARAMS)
-        self._pv[dyn.P_MCARGO] = p.cargo_mass
-        self._pv[dyn.P_K] = p.cord_stiffness
-        self._pv[dyn.P_DAMP] = p.cord_damping
-        self._pv[dyn.P_G] = p.gravity
-        self._pv[dyn.P_RHOA] = p.air_density
-        self._pv[dyn.P_WINDX:dyn.P_WINDY + 1] = self._wind
-        self._set_rest(self._rest)
+        # the frozen parameters of the ODE, by name (physics.dynamics.MECHANICS); written
+        # only here and in _set_rest, _set_shape_params and _set_loads, through its float
+        # view _flat
+        self._params = dyn.new_parameters(p)
+        self._flat = self._params.view(np.float64)
         self._set_shape_params(self._shape)
         shape, theta = self._solve_shape(y, None)
         self._theta_rel = theta
@@ -195,21 +207,23 @@ class Simulator:
         return self._state
 
     def _set_rest(self, rest):
-        self._pv[dyn.P_H01] = rest[0]
-        self._pv[dyn.P_H02] = rest[1]
+        self._flat[_REST] = rest
 
     def _shape_entries(self, shape: CanopyShape) -> np.ndarray:
-        """pv entries P_MAIR..P_B2Y of a shape: air mass, inertia (rod and air), centre of
-        mass, rod ends."""
-        air, air_inertia = self.aero.added_mass(shape)
-        return np.array([air, shape.inertia + air_inertia, shape.com[0], shape.com[1],
+        """The shape's entries of the ODE's ``body`` record, as a float vector (the fields
+        of physics.dynamics.BODY in order): entrained air mass (Eq. 17's rho_A V(t), unless
+        the aerodynamic model's added mass holds it), inertia, centre of mass, rod ends."""
+        air = self.params.air_density * max(shape.volume, 0.0) if self.aero.entrained_air \
+            else 0.0
+        return np.array([air, shape.inertia, shape.com[0], shape.com[1],
                          shape.half1[-1, 0], shape.half1[-1, 1], shape.half2[-1, 0],
                          shape.half2[-1, 1]])
 
     def _set_shape_params(self, shape: CanopyShape, rates=None):
-        self._pv[dyn.P_MROD] = shape.mass
-        self._pv[dyn.P_MAIR:dyn.P_B2Y + 1] = self._shape_entries(shape)
-        self._pv[dyn.P_RATE:dyn.P_AERO_RATE] = 0.0 if rates is None else rates
+        flat = self._flat
+        flat[_ROD_MASS] = shape.mass
+        flat[_BODY] = self._shape_entries(shape)
+        flat[_BODY_RATE] = 0.0 if rates is None else rates
 
     def _set_loads(self, loads: AeroLoads, dt: float | None = None):
         """Load the aerodynamic products into pv; for a model with smooth loads, also their
@@ -218,22 +232,19 @@ class Simulator:
         frozen = np.array([loads.force[0], loads.force[1], loads.moment])
         if not math.isfinite(float(new.sum() + frozen.sum())):
             raise SimulationError(f"aerodynamic model returned non-finite loads {new}, {frozen}")
-        self._pv[dyn.P_FX:dyn.P_MZ + 1] = frozen
         a = loads.added_mass
         if a is not None:
             a = np.asarray(a, dtype=float)
-            if a.shape != (3, 3) or not np.all(np.isfinite(a)):
-                raise SimulationError(f"aerodynamic model returned a bad added-mass tensor {a}")
-            self._pv[dyn.P_AM:dyn.P_AM + 6] = a[[0, 0, 1, 0, 1, 2], [0, 1, 1, 2, 2, 2]]
-        else:
-            self._pv[dyn.P_AM:dyn.P_AM + 6] = 0.0
+            if a.shape != (3, 3) or not np.all(np.isfinite(a)) or not np.array_equal(a, a.T):
+                raise SimulationError(f"aerodynamic model returned a bad added-mass tensor {a}"
+                                      " (must be finite, symmetric, 3 x 3)")
         rates = np.zeros(3)
+        aero = self._flat[_AERO]
         if dt is not None and self.aero.smooth:
-            diff = (new - self._pv[dyn.P_CDA:dyn.P_CMAC + 1]) / dt
+            diff = (new - read_products(aero)) / dt
             rates = _midpoint_rates(diff, self._last_aero_diff, dt)
             self._last_aero_diff = (diff, dt)
-        self._pv[dyn.P_CDA:dyn.P_CMAC + 1] = new
-        self._pv[dyn.P_AERO_RATE:dyn.P_AERO_RATE + 3] = rates
+        write_loads(aero, loads, rates)
 
     def _kinematics(self, shape: CanopyShape, previous: CanopyShape | None = None) -> Kinematics:
         y = self._y
@@ -249,13 +260,13 @@ class Simulator:
         p, o = self.params, self.options
         psi = y[2]
         rel = y[3:5] - y[0:2]
-        cords = dyn.cord_forces(y, self._pv, tau)
+        cords = dyn.cord_forces(y, self._params, tau)
         halves, thetas = [], []
         for i in range(2):
             alpha = psi + (0.0 if i == 0 else math.pi)
             q = self._zero_load if loads is None or loads.normal_load is None \
                 else loads.normal_load[i]
-            damping = p.cord_damping * cords[10 + i]
+            damping = p.cord_damping * cords.rigid_rate[i]
             theta0 = self._theta_rel[i] + alpha
             th, _, status, _, pivot = kernels.hanging_half(
                 theta0, alpha, self._seg, p.bending_stiffness, self._weight, q, rel[0], rel[1],
@@ -306,9 +317,10 @@ class Simulator:
             if rest.shape != (2,) or not np.all(np.isfinite(rest)) or np.any(rest <= 0.0):
                 raise InvalidParameterError("rest_lengths", rest_lengths,
                                             "must be two finite lengths > 0 (m)")
-        # a substep replaces these attributes, but writes into _pv: keep a copy of it
+        # a substep replaces these attributes, and writes into the parameter record: keep a
+        # copy of its float view
         saved = {k: self.__dict__[k] for k in _STEP_STATE}
-        saved["_pv"] = self._pv.copy()
+        saved_params = self._flat.copy()
         try:
             if rest is not None:
                 self._rest = rest.copy()
@@ -318,6 +330,7 @@ class Simulator:
                 self._substep(dt / n)
         except ParachuteError:
             self.__dict__.update(saved)
+            self._flat[:] = saved_params
             raise
         self._state = self._make_state()
         return self._state
@@ -329,19 +342,21 @@ class Simulator:
         o = self.options
         if o.substep_safety is None:
             return 1
-        pv, y = self._pv, self._y
-        cords = dyn.cord_forces(y, pv)
-        lever = (math.hypot(pv[dyn.P_B1X], pv[dyn.P_B1Y]) * cords[2]
-                 + math.hypot(pv[dyn.P_B2X], pv[dyn.P_B2Y]) * cords[3])
+        flat, y = self._flat, self._y
+        tension = dyn.cord_forces(y, self._params).tension
+        body = flat[_BODY]
+        ends = body[_ENDS]
+        lever = (math.hypot(ends[0], ends[1]) * tension[0]
+                 + math.hypot(ends[2], ends[3]) * tension[1])
         k2 = 2.0 * self.params.cord_stiffness
-        omega2 = max(lever / pv[dyn.P_INERTIA], k2 / self.params.cargo_mass,
-                     k2 / (pv[dyn.P_MROD] + pv[dyn.P_MAIR]))
+        omega2 = max(lever / body[_INERTIA], k2 / self.params.cargo_mass,
+                     k2 / (flat[_ROD_MASS] + body[_AIR_MASS]))
         return min(1000, max(1, math.ceil(dt * math.sqrt(omega2) / o.substep_safety)))
 
     def _substep(self, dt: float):
         o = self.options
         # 1. rigid-body ODE
-        y, h_next, _, status = dyn.integrate(self._y, self._pv, dt, self._h_hint, o.ode_rtol,
+        y, h_next, _, status = dyn.integrate(self._y, self._params, dt, self._h_hint, o.ode_rtol,
                                              o.ode_atol, o.max_ode_substeps)
         if status == dyn.ODE_TOO_MANY_STEPS:
             raise ConvergenceError(f"ODE step of {dt} s needed more than {o.max_ode_substeps} "
@@ -353,8 +368,8 @@ class Simulator:
         #    generalized momentum
         previous = self._shape
         shape, theta = self._solve_shape(y, self._loads, dt)
-        entries_old = self._pv[dyn.P_MAIR:dyn.P_B2Y + 1].copy()
-        rates_old = self._pv[dyn.P_RATE:dyn.P_AERO_RATE].copy()
+        entries_old = self._flat[_BODY].copy()
+        rates_old = self._flat[_BODY_RATE].copy()
         entries = self._shape_entries(shape)
         diff = (entries - entries_old) / dt
         # rates at the next step's midpoint, extrapolated from the last two backward
@@ -377,19 +392,14 @@ class Simulator:
         self._set_loads(self._loads, dt)
 
     def _kinetic(self, y, entries, rod_mass):
-        """Kinetic energy (J) of canopy, entrained air (relative to the wind) and cargo."""
-        v = y[5:7]
-        om = y[7]
-        c = rotation(y[2]) @ entries[2:4]
-        rv = v - self._wind
-        return float(0.5 * rod_mass * v @ v + rod_mass * om * (c[0] * v[1] - c[1] * v[0])
-                     + 0.5 * entries[1] * om * om + 0.5 * entries[0] * rv @ rv
-                     + 0.5 * self.params.cargo_mass * y[8:10] @ y[8:10])
+        """Kinetic energy (J) of canopy, entrained air (relative to the wind) and cargo for
+        the shape entries ``entries`` (:func:`physics.dynamics.kinetic_energy`)."""
+        return dyn.kinetic_energy(y, entries, rod_mass, self.params.cargo_mass, self._wind)
 
     def _remap_velocities(self, y, rod_mass, old, new):
         """Conserve the canopy's momentum across the jump of its shape entries.
 
-        ``old`` and ``new`` are (entries, rates): the shape entries in pv order (air mass,
+        ``old`` and ``new`` are (entries, rates): the shape entries in BODY order (air mass,
         inertia, centre of mass, rod ends) and their rates. Conserved: the linear momentum
         (m_r + m_a) V + m_r (omega ez x c + dc/dt) and the rigid angular momentum
         I omega + m_r c x V. The angular momentum of the deformation motion itself is not
@@ -402,42 +412,36 @@ class Simulator:
         v = y[5:7]
         om = y[7]
         rot = rotation(y[2])
-        c_old = rot @ e_old[2:4]
-        c_new = rot @ e_new[2:4]
+        c_old = rot @ e_old[_COM]
+        c_new = rot @ e_new[_COM]
         mr = rod_mass
-        kept = min(e_old[0], e_new[0])
-        lin = (mr * (v + om * np.array([-c_old[1], c_old[0]]) + rot @ r_old[2:4])
-               + kept * (v - w) + e_new[0] * w - mr * (rot @ r_new[2:4]))
-        ang = e_old[1] * om + mr * (c_old[0] * v[1] - c_old[1] * v[0])
+        m_new = e_new[_AIR_MASS]
+        kept = min(e_old[_AIR_MASS], m_new)
+        lin = (mr * (v + om * np.array([-c_old[1], c_old[0]]) + rot @ r_old[_COM])
+               + kept * (v - w) + m_new * w - mr * (rot @ r_new[_COM]))
+        ang = e_old[_INERTIA] * om + mr * (c_old[0] * v[1] - c_old[1] * v[0])
         # solve [[mt, 0, -mr cy], [0, mt, mr cx], [-mr cy, mr cx, I]] (V, omega) = (lin, ang),
         # plus the added-mass tensor A of the aerodynamic model on both sides (its momentum
         # A (V - wind, omega) is carried through the jump unchanged)
-        mt = mr + e_new[0]
-        a02, a12 = -mr * c_new[1], mr * c_new[0]
-        am = self._pv[dyn.P_AM:dyn.P_AM + 6]
-        if not np.any(am):
-            omega = ((ang - (a02 * lin[0] + a12 * lin[1]) / mt)
-                     / (e_new[1] - (a02**2 + a12**2) / mt))
-            y[5] = (lin[0] - a02 * omega) / mt
-            y[6] = (lin[1] - a12 * omega) / mt
-            y[7] = omega
-            return
-        a = am[[[0, 1, 3], [1, 2, 4], [3, 4, 5]]]
-        rel = np.array([v[0] - w[0], v[1] - w[1], om])
-        mass = np.array([[mt, 0.0, a02], [0.0, mt, a12], [a02, a12, e_new[1]]]) + a
-        rhs = np.array([lin[0], lin[1], ang]) + a @ rel + a[:, :2] @ w
-        y[5:8] = np.linalg.solve(mass, rhs)
+        a = self._flat[_ADDED_MASS].reshape(3, 3)
+        if np.any(a):
+            # A (V, omega) on the right-hand side too: A (V - wind, omega) is carried over, and
+            # A (wind, 0) joins it as the solve's mass matrix includes A
+            lin = lin + a[:2] @ y[5:8]
+            ang = ang + a[2] @ y[5:8]
+        y[5:8] = dyn.solve_mass_matrix(mr + m_new, -mr * c_new[1], mr * c_new[0],
+                                       e_new[_INERTIA], a, lin[0], lin[1], ang)
 
     # ------------------------------------------------------------------ outputs
     def _make_state(self) -> SimState:
         y = self._y
-        cords = dyn.cord_forces(y, self._pv)
+        cords = dyn.cord_forces(y, self._params)
         loads = self._loads
         return SimState(
             time=self._time, canopy_position=y[0:2].copy(), canopy_velocity=y[5:7].copy(),
             pitch=float(y[2]), pitch_rate=float(y[7]), cargo_position=y[3:5].copy(),
-            cargo_velocity=y[8:10].copy(), cord_lengths=cords[0:2].copy(),
-            rest_lengths=self._rest.copy(), tension=cords[2:4].copy(),
+            cargo_velocity=y[8:10].copy(), cord_lengths=np.array(cords.length),
+            rest_lengths=self._rest.copy(), tension=np.array(cords.tension),
             shape=self._shape.world(y[0:2], y[2]), drag_coefficient=loads.drag_coefficient,
             lift_coefficient=loads.lift_coefficient, projected_area=loads.projected_area,
             volume=self._shape.volume, aero=dict(loads.extras))
@@ -466,13 +470,14 @@ class Simulator:
         """Total linear momentum (kg m/s) of rod, entrained air (relative to the wind) and
         cargo. The rod's centre of mass moves with the rigid motion and with the shape's
         current rate of change (the rate the ODE uses in this step)."""
-        y, pv = self._y, self._pv
+        y, flat = self._y, self._flat
+        body, rate = flat[_BODY], flat[_BODY_RATE]
         rot = rotation(y[2])
-        c = rot @ pv[dyn.P_BCX:dyn.P_BCY + 1]
-        cdot = rot @ pv[dyn.P_RATE + dyn.P_BCX - 1:dyn.P_RATE + dyn.P_BCY]
+        c = rot @ body[_COM]
+        cdot = rot @ rate[_COM]
         v = y[5:7]
         v_cm = v + y[7] * np.array([-c[1], c[0]]) + cdot
-        return (pv[dyn.P_MROD] * v_cm + pv[dyn.P_MAIR] * (v - self._wind)
+        return (flat[_ROD_MASS] * v_cm + body[_AIR_MASS] * (v - self._wind)
                 + self.params.cargo_mass * y[8:10])
 
     def energy(self) -> dict[str, float]:
@@ -491,8 +496,8 @@ class Simulator:
         shape = self._shape
         c = rotation(y[2]) @ shape.com
         kin = self._kinetic(y, self._shape_entries(shape), shape.mass)
-        cords = dyn.cord_forces(y, self._pv)
-        stretch = np.maximum(cords[0:2] - self._rest, 0.0)
+        cords = dyn.cord_forces(y, self._params)
+        stretch = np.maximum(np.array(cords.length) - self._rest, 0.0)
         elastic = 0.5 * p.cord_stiffness * float(stretch @ stretch)
         bending = 0.0
         for th in self._theta_rel:

@@ -74,11 +74,11 @@ def two_body_rhs_numpy(y, pv, tau=0.0):
     """NumPy version of dynamics.rhs (mechanical part): the shape entries extrapolated to tau,
     the 3x3 mass matrix M, and M qddot = Q + centripetal - Coriolis (-2 m_r omega ez x dc/dt)
     - captured-air force, with the torque -dI/dt omega."""
-    from parachute_env.physics import dynamics as dyn
-
-    rates = pv[dyn.P_RATE:dyn.P_AERO_RATE]
-    arates = pv[dyn.P_AERO_RATE:dyn.P_FX]
-    ent = pv[dyn.P_MAIR:dyn.P_B2Y + 1] + tau * rates
+    b, r, a = pv["body"], pv["body_rate"], pv["aero"]
+    rates = np.concatenate([[r["air_mass"], r["inertia"]], r["com"], r["ends"].ravel()])
+    arates = np.array([a["drag_area_rate"], a["lift_area_rate"], a["moment_volume_rate"]])
+    ent = np.concatenate([[b["air_mass"], b["inertia"]], b["com"], b["ends"].ravel()]) \
+        + tau * rates
     ma, inertia, bcm, b1, b2 = ent[0], ent[1], ent[2:4], ent[4:6], ent[6:8]
     mdot = rates[0]
     if ma <= 0.0:
@@ -87,14 +87,14 @@ def two_body_rhs_numpy(y, pv, tau=0.0):
     rot = np.array([[np.cos(psi), -np.sin(psi)], [np.sin(psi), np.cos(psi)]])
     r, v, om = y[0:2], y[5:7], y[7]
     rc, vc = y[3:5], y[8:10]
-    mr = pv[dyn.P_MROD]
-    wind = pv[[dyn.P_WINDX, dyn.P_WINDY]]
+    mr = pv["rod_mass"]
+    wind = pv["wind"]
     c = rot @ bcm
     cdot = rot @ rates[2:4]
-    g = np.array([0.0, -pv[dyn.P_G]])
+    g = np.array([0.0, -pv["gravity"]])
     f = mr * g
     m = cross2(c, mr * g)
-    fc = pv[dyn.P_MCARGO] * g
+    fc = pv["cargo_mass"] * g
     for i, b in enumerate((b1, b2)):
         p = rot @ b
         dvec = r + p - rc
@@ -102,23 +102,24 @@ def two_body_rhs_numpy(y, pv, tau=0.0):
         e = dvec / h
         hdot = e @ (v + om * np.array([-p[1], p[0]]) - vc)
         t = 0.0
-        if h > pv[dyn.P_H01 + i]:
-            t = max(pv[dyn.P_K] * (h - pv[dyn.P_H01 + i]) + pv[dyn.P_DAMP] * hdot, 0.0)
+        if h > pv["rest_length"][i]:
+            t = max(pv["cord_stiffness"] * (h - pv["rest_length"][i])
+                    + pv["cord_damping"] * hdot, 0.0)
         f = f - t * e
         m = m + cross2(p, -t * e)
         fc = fc + t * e
     u = wind - v
-    q = 0.5 * pv[dyn.P_RHOA] * np.linalg.norm(u)
-    cda, cla, cmac = pv[[dyn.P_CDA, dyn.P_CLA, dyn.P_CMAC]] + tau * arates
-    f = f + q * (cda * u + cla * np.array([-u[1], u[0]])) + pv[[dyn.P_FX, dyn.P_FY]]
-    m = m + q * np.linalg.norm(u) * cmac + pv[dyn.P_MZ]
+    q = 0.5 * pv["air_density"] * np.linalg.norm(u)
+    cda, cla, cmac = np.array([a["drag_area"], a["lift_area"], a["moment_volume"]]) \
+        + tau * arates
+    f = f + q * (cda * u + cla * np.array([-u[1], u[0]])) + a["force"]
+    m = m + q * np.linalg.norm(u) * cmac + a["moment"]
     mt = mr + ma
     mass = np.array([[mt, 0, -mr * c[1]], [0, mt, mr * c[0]], [-mr * c[1], mr * c[0], inertia]])
-    am = pv[dyn.P_AM:dyn.P_AM + 6]
-    mass = mass + np.array([[am[0], am[1], am[3]], [am[1], am[2], am[4]], [am[3], am[4], am[5]]])
+    mass = mass + a["added_mass"]
     ez_cdot = np.array([-cdot[1], cdot[0]])
     gen = np.array([f[0] + mr * om**2 * c[0], f[1] + mr * om**2 * c[1], m])
     gen[:2] += -2.0 * mr * om * ez_cdot - max(mdot, 0.0) * (v - wind)
     gen[2] -= rates[1] * om
     acc = np.linalg.solve(mass, gen)
-    return np.concatenate([v, [om], vc, acc, fc / pv[dyn.P_MCARGO]])
+    return np.concatenate([v, [om], vc, acc, fc / pv["cargo_mass"]])

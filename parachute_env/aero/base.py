@@ -5,6 +5,13 @@ Each macro step of the simulator (Sec. V) integrates the rigid-body ODE with the
 the last :class:`AeroLoads`, updates the rod's shape with the tensions and the pressure load,
 then calls :meth:`Aerodynamics.advance` with the new geometry and body velocities. The model
 returns the loads for the next step.
+
+This module holds the contract; :mod:`parachute_env.aero.force_law` implements it: how the
+ODE turns an :class:`AeroLoads` into forces at every Runge-Kutta stage (drag, lift and
+moment with the current dynamic pressure, Eqs. 26-28) and the acceleration reaction of its
+added-mass tensor. The air's inertia reaches the mechanics through ``AeroLoads.added_mass``
+alone, besides the paper's entrained air rho_A V(t) (Eq. 17), which the mechanics carries
+for a model with ``entrained_air = True``.
 """
 
 from __future__ import annotations
@@ -116,11 +123,12 @@ class Aerodynamics(ABC):
     #: True if the loads vary smoothly in time: the simulator then extrapolates them linearly
     #: through each ODE step (second order in dt). False: they are frozen during a step.
     smooth = False
-
-    def added_mass(self, shape: CanopyShape) -> tuple[float, float]:
-        """Air carried with the canopy: (mass on the translation, kg; moment of inertia about
-        O, kg m^2). Default: the entrained air rho_A V(t) of the paper, no rotation."""
-        return self.params.air_density * max(shape.volume, 0.0), 0.0
+    #: True (the paper's model): the mechanics carries the air held in the cup, rho_A V(t)
+    #: of Eq. (17), on the translation, captured at rest relative to the wind. A model whose
+    #: ``AeroLoads.added_mass`` already holds that air sets False, so that it is not counted
+    #: twice. Any other inertia of the air reaches the mechanics only through
+    #: ``AeroLoads.added_mass``.
+    entrained_air = True
 
     @abstractmethod
     def reset(self, kinematics: Kinematics) -> AeroLoads:

@@ -101,6 +101,9 @@ class VortexAero(Aerodynamics):
 
     name = "vortex"
     smooth = False
+    # the air's inertia is the flow's added-mass tensor (AeroLoads.added_mass), which holds
+    # the air in the cup: the mechanics adds no entrained air of its own
+    entrained_air = False
 
     def __init__(self, params: ParachuteParams, fidelity: str = "fast", rng=None, seed: int = 0,
                  relaxation: float = 0.5, pressure_relaxation: float = 0.05,
@@ -147,10 +150,6 @@ class VortexAero(Aerodynamics):
         self._f2 = 0.5 - 0.5 * np.linspace(0.0, 1.0, n)
         self._relaxed = None
         self._last_new = None
-
-    def added_mass(self, shape: CanopyShape) -> tuple[float, float]:
-        # the air's inertia is the flow's added-mass tensor (AeroLoads.added_mass)
-        return 0.0, 0.0
 
     def scale(self, shape: CanopyShape) -> float:
         """s = kappa A_h / c = kappa pi a / 2 (m): 2D loads per unit span to 3D loads."""
@@ -237,28 +236,59 @@ class VortexAero(Aerodynamics):
                        pressure_force=mean[6], pressure_moment=float(mean[7]))
 
     def _loads(self, kin, circ, dp2d, n_vortices, dwdt, mass=None, raw=None):
+        """The AeroLoads for the flow's 2D loads ``circ`` (force x, y and moment per unit
+        span, without the acceleration reaction) and pressure jump ``dp2d``: scaled to 3D,
+        the pressure mapped to the rod's nodes, filtered, and handed over as coefficients."""
         shape = kin.shape
         s = self.scale(shape)
-        u = kin.free_stream
-        speed = math.hypot(u[0], u[1])
-        d = u / speed if speed > 0.0 else np.array([0.0, 1.0])
-        e = np.array([-d[1], d[0]])
+        d, e = self._stream_axes(kin)
         area = shape.projected_area(stream_direction_body(kin))
         side = shape.side_area
         width = 2.0 * area / (math.pi * shape.rim_radius) if shape.rim_radius > 0 else 0.0
-        # Eqs. (26)-(28): drag with kappa A_h / c, lift with kappa A_v / c, moment like drag
+        f3, m3 = self._to_3d(circ, s, d, e, side, width)
+        q1, q2 = self._rod_pressure(s * dp2d)
+        r = self._filter(np.concatenate([f3, [m3], q1, q2]))
+        cd, cl, cm = self._coefficients(kin, r[:3], d, e, area, side, width)
+        added = None if mass is None else s * self._isotropic(mass)
+        extras = self._diagnostics(cd, cl, cm, s, n_vortices, raw, dwdt, added)
+        n = q1.size
+        # handed over as coefficients times the current dynamic pressure (Eqs. 26-28): the
+        # ODE turns drag and lift with the relative wind and scales them with |V - wind|^2 at
+        # every stage, which keeps their quasi-steady response to the motion implicit
+        return AeroLoads(drag_area=cd * area, lift_area=cl * side,
+                         moment_volume=cm * area * width,
+                         drag_coefficient=cd, lift_coefficient=cl, projected_area=area,
+                         normal_load=(r[3:3 + n].copy(), r[3 + n:].copy()), added_mass=added,
+                         extras=extras)
+
+    @staticmethod
+    def _stream_axes(kin):
+        """Unit vectors along the free stream and at +90 deg from it (inertial axes)."""
+        u = kin.free_stream
+        speed = math.hypot(u[0], u[1])
+        d = u / speed if speed > 0.0 else np.array([0.0, 1.0])
+        return d, np.array([-d[1], d[0]])
+
+    def _to_3d(self, circ, s, d, e, side, width):
+        """Eqs. (26)-(28): the 2D force per unit span to 3D, drag with kappa A_h / c = s,
+        lift with kappa A_v / c; the moment like the drag."""
         lift_scale = self.params.kappa * side / width if width > 0.0 else 0.0
         f3 = s * (circ[:2] @ d) * d + lift_scale * (circ[:2] @ e) * e
-        m3 = s * circ[2]
-        # Eq. (29): the rod's pressure load per node of each half, positive along that half's
-        # left normal as traversed from O (the flow's body runs from end 2 to end 1)
+        return f3, s * circ[2]
+
+    def _rod_pressure(self, dp):
+        """Eq. (29): the pressure jump on the flow's panels (already scaled to 3D) as the
+        rod's load per node of each half, positive along that half's left normal as
+        traversed from O (the flow's body runs from end 2 to end 1)."""
         nodes = self.flow.nodes
         seg = np.hypot(*np.diff(nodes, axis=0).T)
         s_mid = (np.concatenate([[0.0], np.cumsum(seg)[:-1]]) + 0.5 * seg) / seg.sum()
-        dp = s * dp2d
-        q1 = np.interp(self._f1, s_mid, dp)
-        q2 = -np.interp(self._f2, s_mid, dp)
-        new = np.concatenate([f3, [m3], q1, q2])
+        return np.interp(self._f1, s_mid, dp), -np.interp(self._f2, s_mid, dp)
+
+    def _filter(self, new):
+        """The handed-over force, moment and pressure: the two-step mean, then the
+        relaxation (``relaxation`` for the force and moment, ``pressure_relaxation`` for the
+        pressure)."""
         if self.two_step_mean:
             # the mean of this step's and the last step's values: no gain at the step-to-step
             # (period-2) oscillation of the pressure -> shape -> flow loop
@@ -272,29 +302,30 @@ class VortexAero(Aerodynamics):
             w = np.full(new.size, self.pressure_relaxation)
             w[:3] = self.relaxation
             self._relaxed = self._relaxed + w * (new - self._relaxed)
-        r = self._relaxed
-        n = q1.size
-        rho = self.params.air_density
-        q_ref = 0.5 * rho * max(speed, self.min_speed) ** 2
+        return self._relaxed
+
+    def _coefficients(self, kin, load, d, e, area, side, width):
+        """3D C_D, C_L, C_M of the force and moment ``load`` over a dynamic pressure of at
+        least rho_A min_speed^2 / 2."""
+        u = kin.free_stream
+        speed = math.hypot(u[0], u[1])
+        q_ref = 0.5 * self.params.air_density * max(speed, self.min_speed) ** 2
+        cd = float(load[:2] @ d) / (q_ref * area) if area > 0.0 else 0.0
+        cl = float(load[:2] @ e) / (q_ref * side) if side > 0.0 else 0.0
+        cm = float(load[2]) / (q_ref * area * width) if area * width > 0.0 else 0.0
+        return cd, cl, cm
+
+    def _diagnostics(self, cd, cl, cm, s, n_vortices, raw, dwdt, added):
+        """The ``extras`` of the AeroLoads."""
         kappa = self.params.kappa
-        cd = float(r[:2] @ d) / (q_ref * area) if area > 0.0 else 0.0
-        cl = float(r[:2] @ e) / (q_ref * side) if side > 0.0 else 0.0
-        cm = float(r[2]) / (q_ref * area * width) if area * width > 0.0 else 0.0
         extras = {"drag_coefficient_2d": cd / kappa, "lift_coefficient_2d": cl / kappa,
                   "moment_coefficient": cm, "moment_coefficient_2d": cm / kappa,
                   "n_vortices": int(n_vortices), "scale_3d": s,
                   "flow_drag_coefficient_2d": 0.0 if raw is None else raw[0],
                   "flow_lift_coefficient_2d": 0.0 if raw is None else raw[1],
-                  "relative_acceleration": np.asarray(dwdt, dtype=float).copy()}
-        added = None if mass is None else s * self._isotropic(mass)
+                  "relative_acceleration": np.asarray(dwdt, dtype=float).copy(),
+                  "budget_limited_steps": self.flow.budget_limited_steps}
         if added is not None:
             extras["added_mass"] = float(added[1, 1])
             extras["added_inertia"] = float(added[2, 2])
-        # handed over as coefficients times the current dynamic pressure (Eqs. 26-28): the
-        # ODE turns drag and lift with the relative wind and scales them with |V - wind|^2 at
-        # every stage, which keeps their quasi-steady response to the motion implicit
-        return AeroLoads(drag_area=cd * area, lift_area=cl * side,
-                         moment_volume=cm * area * width,
-                         drag_coefficient=cd, lift_coefficient=cl, projected_area=area,
-                         normal_load=(r[3:3 + n].copy(), r[3 + n:].copy()), added_mass=added,
-                         extras=extras)
+        return extras

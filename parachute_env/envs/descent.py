@@ -10,6 +10,7 @@ import numpy as np
 from gymnasium import spaces
 
 from ..errors import InvalidParameterError, SimulationError
+from ..flow import FIDELITIES
 from ..params import check_positive
 from ..scenarios import SCENARIOS, make_scenario
 from ..simulator import SimState, Simulator
@@ -96,11 +97,10 @@ class ParachuteDescentEnv(gym.Env):
 
     r = -(w_p (psi/0.2)^2 + w_pr (psi'/0.4)^2 + w_s (swing/0.2)^2 + w_sr (swing'/0.4)^2
     + w_e |a|^2), angles in rad and rates in rad/s: a step with a 6 deg pitch and a 6 deg
-    swing (and no rates or action) earns -0.55. With the risers held, the random scenario
-    averages -0.3 to -1.1 a step in lumped mode and about -1.7 in vortex mode, paper
-    simulation 1 -0.03 in both, simulation 2 -3.7 and -2.4. Default
-    weights
-    ``{"pitch": 1, "pitch_rate": 0.5, "swing": 1, "swing_rate": 0.5, "effort": 0.1}``. Each
+    swing (and no rates or action) earns -0.55. Default weights
+    ``{"pitch": 1, "pitch_rate": 0.5, "swing": 1, "swing_rate": 0.5, "effort": 0.1}``
+    (what each scenario earns per step with each controller: the README's tables, from
+    ``python -m agents.evaluate``). Each
     term is in ``info`` as ``reward_<name>``. A physical failure ends the episode with the
     reward ``-failure_penalty`` (default 10).
 
@@ -122,9 +122,9 @@ class ParachuteDescentEnv(gym.Env):
       rest length), or an inverted canopy (|psi| > pi/2, or the rim more than
       ``inversion_limit`` (default 5 %) of the half rod above the apex O: a cup opened the
       wrong way; a flat rod is not a failure). In vortex mode the random scenario's
-      inversions come when the cords unload in the first rebound (5-9 s); the quasi-static
-      rod recovers from them (rim up to 5 m above O for 1-6 s), so ``inversion_limit=0.3``
-      lets those episodes run on (docs/model.md, section 10).
+      inversions come when the cords unload in a rebound; the quasi-static rod can recover
+      from them, and a larger ``inversion_limit`` lets those episodes run on (how often
+      they end so: docs/model.md, section 10).
     - ``truncated`` at ``episode_seconds`` (default 30 s): 300 steps at control_dt = 0.1 s,
       which is also the registered ``max_episode_steps``.
 
@@ -136,14 +136,14 @@ class ParachuteDescentEnv(gym.Env):
     inversion_limit=0.05, render_mode=None)``
 
     - ``aero``: "vortex" (default: the 2D vortex method of Sec. IV coupled to the rod,
-      :mod:`parachute_env.aero.vortex`, docs/model.md section 10; about 10 times slower than
-      lumped, and a quarter of the random scenario's episodes end with an inverted canopy at
-      the default inversion_limit)
-      or "lumped" (C_D = 1.5, Eq. 17: the paper's run without fluid-structure interaction,
-      about 4000 steps/s).
-    - ``fidelity``: "fast" (at most 1000 vortices, one flow step per mechanics step) or
-      "paper" (at most 6000 vortices, flow steps of 0.01 s with the vortex-vortex sums once
-      per 0.1 s, about 40 steps/s); vortex mode only.
+      :mod:`parachute_env.aero.vortex`, docs/model.md section 10; an order of magnitude
+      slower than lumped, README "Speed") or "lumped" (C_D = 1.5, Eq. 17: the paper's run
+      without fluid-structure interaction).
+    - ``fidelity``: a ``parachute_env.flow.FIDELITIES`` preset, vortex mode only: "fast"
+      (at most 1000 vortices, one flow step per mechanics step), "paper" (at most 6000
+      vortices, flow steps of 0.01 s with the vortex-vortex sums once per 0.1 s) or
+      "viscous" (vorticity created on both faces at the air's viscosity; not validated in
+      the coupling).
     - ``inversion_limit``: the rim's height above the apex, as a fraction of the half rod,
       that counts as an inverted canopy (default 0.05).
     - ``render_mode``: "rgb_array" (uint8 H x W x 3, headless) or "human" (a matplotlib
@@ -166,8 +166,8 @@ class ParachuteDescentEnv(gym.Env):
             raise InvalidParameterError("scenario", scenario, f"must be one of {SCENARIOS}")
         if aero not in ("lumped", "vortex"):
             raise InvalidParameterError("aero", aero, "must be 'lumped' or 'vortex'")
-        if fidelity not in ("fast", "paper"):
-            raise InvalidParameterError("fidelity", fidelity, "must be 'fast' or 'paper'")
+        if fidelity not in FIDELITIES:
+            raise InvalidParameterError("fidelity", fidelity, f"must be one of {FIDELITIES}")
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise InvalidParameterError("render_mode", render_mode,
                                         f"must be one of {self.metadata['render_modes']}")

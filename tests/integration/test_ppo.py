@@ -74,3 +74,42 @@ def test_fine_tuning_starts_from_the_given_run(tmp_path):
     # and the normalization statistics are the shipped ones, updated
     norm = PPOPolicy(str(tmp_path)).norm
     assert norm.obs_rms.count > PPOPolicy(PRETRAINED).norm.obs_rms.count
+
+
+def test_every_hyperparameter_reaches_ppo_and_a_typo_fails():
+    from agents.ppo import ppo_kwargs
+
+    config = load_hyperparams(vf_coef=0.7, max_grad_norm=0.3)
+    kwargs = ppo_kwargs(config)
+    assert kwargs["vf_coef"] == 0.7 and kwargs["max_grad_norm"] == 0.3
+    assert kwargs["policy_kwargs"] == {"net_arch": [64, 64]}
+    assert "env_kwargs" not in kwargs and "n_envs" not in kwargs
+    with pytest.raises(ValueError, match="vf_coeff"):
+        ppo_kwargs(load_hyperparams(vf_coeff=0.7))
+
+
+@pytest.mark.skipif(not os.path.exists(os.path.join(PRETRAINED, "vecnormalize.pkl")),
+                    reason="no shipped policy")
+def test_policy_normalizes_observations_with_the_saved_statistics():
+    # SB3's VecNormalize: clip((obs - mean) / sqrt(var + eps), -clip_obs, clip_obs)
+    norm = PPOPolicy(PRETRAINED).norm
+    obs, _ = ParachuteDescentEnv(aero="lumped").reset(seed=5)
+    rms = norm.obs_rms
+    expected = np.clip((obs - rms.mean) / np.sqrt(rms.var + norm.epsilon), -norm.clip_obs,
+                       norm.clip_obs)
+    np.testing.assert_allclose(norm.normalize_obs(obs), expected, rtol=1e-6)
+    assert not norm.training
+
+
+def test_train_and_evaluate_run_from_outside_the_checkout(tmp_path):
+    # the installed package carries agents/ (its hyperparameters too)
+    import subprocess
+    import sys
+
+    root = os.path.join(os.path.dirname(__file__), "..", "..")
+    for cmd in ([sys.executable, os.path.abspath(os.path.join(root, "train.py")), "--help"],
+                [sys.executable, "-m", "agents.evaluate", "--help"],
+                [sys.executable, "-c", "from agents.ppo import load_hyperparams; "
+                 "print(load_hyperparams()['n_envs'])"]):
+        out = subprocess.run(cmd, cwd=tmp_path, capture_output=True, text=True, timeout=120)
+        assert out.returncode == 0, out.stderr

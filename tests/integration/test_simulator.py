@@ -182,12 +182,10 @@ def test_custom_aerodynamic_model_plugs_in_through_the_interface():
 
     class Hover(Aerodynamics):
         name = "hover"
+        entrained_air = False
 
         def __init__(self, params):
             self.params = params
-
-        def added_mass(self, shape):
-            return 0.0, 0.0
 
         def _loads(self):
             p = self.params

@@ -94,32 +94,37 @@ def test_projected_width(rng):
 @pytest.mark.parametrize("seed", range(5))
 def test_two_body_rhs_matches_numpy_mass_matrix_solve(seed):
     rng = np.random.default_rng(seed)
-    pv = np.zeros(dyn.N_PARAMS)
-    pv[[dyn.P_MROD, dyn.P_MAIR, dyn.P_INERTIA]] = [72.0, 500.0, 9000.0]
-    pv[[dyn.P_BCX, dyn.P_BCY]] = rng.standard_normal(2)
-    pv[[dyn.P_B1X, dyn.P_B1Y, dyn.P_B2X, dyn.P_B2Y]] = [19.0, -2.0, -18.5, -2.5]
-    pv[[dyn.P_MCARGO, dyn.P_K, dyn.P_H01, dyn.P_H02, dyn.P_DAMP, dyn.P_G]] = \
-        [1000.0, 200.0, 40.0, 42.0, 30.0 * seed, 9.8]
-    pv[[dyn.P_RHOA, dyn.P_CDA, dyn.P_CLA, dyn.P_CMAC]] = [1.27, 1800.0, 50.0 * seed, 300.0]
-    pv[[dyn.P_WINDX, dyn.P_WINDY]] = rng.standard_normal(2)
+    params = dyn.new_parameters()
+    pv = params[0]
+    pv["rod_mass"] = 72.0
+    body, rate, aero = pv["body"], pv["body_rate"], pv["aero"]
+    body["air_mass"], body["inertia"] = 500.0, 9000.0
+    body["com"] = rng.standard_normal(2)
+    body["ends"] = [[19.0, -2.0], [-18.5, -2.5]]
+    pv["cargo_mass"], pv["cord_stiffness"], pv["rest_length"] = 1000.0, 200.0, [40.0, 42.0]
+    pv["cord_damping"], pv["gravity"], pv["air_density"] = 30.0 * seed, 9.8, 1.27
+    aero["drag_area"], aero["lift_area"], aero["moment_volume"] = 1800.0, 50.0 * seed, 300.0
+    pv["wind"] = rng.standard_normal(2)
     y = np.concatenate([rng.standard_normal(2), [0.2 * seed], [1.0, -60.0],
                         rng.standard_normal(5), np.zeros(3)])
-    np.testing.assert_allclose(dyn.rhs(y, pv)[:10], two_body_rhs_numpy(y, pv), rtol=1e-10,
+    np.testing.assert_allclose(dyn.rhs(y, params)[:10], two_body_rhs_numpy(y, pv), rtol=1e-10,
                                atol=1e-12)
     # with the shape entries moving: air captured (seed even) or released (seed odd)
-    pv[dyn.P_RATE:dyn.P_AERO_RATE] = rng.standard_normal(8) * [400, 50, 0.3, 0.3, 0.2, 0.2,
-                                                                0.2, 0.2]
-    pv[dyn.P_RATE] = (-1) ** seed * 300.0
-    pv[dyn.P_AERO_RATE:dyn.P_FX] = rng.standard_normal(3) * [100.0, 10.0, 50.0]
-    pv[dyn.P_FX:dyn.P_MZ + 1] = rng.standard_normal(3) * [500.0, 300.0, 2000.0]
+    r = rng.standard_normal(8) * [400, 50, 0.3, 0.3, 0.2, 0.2, 0.2, 0.2]
+    rate["air_mass"], rate["inertia"] = (-1) ** seed * 300.0, r[1]
+    rate["com"], rate["ends"] = r[2:4], r[4:8].reshape(2, 2)
+    r = rng.standard_normal(3) * [100.0, 10.0, 50.0]
+    aero["drag_area_rate"], aero["lift_area_rate"], aero["moment_volume_rate"] = r
+    r = rng.standard_normal(3) * [500.0, 300.0, 2000.0]
+    aero["force"], aero["moment"] = r[:2], r[2]
     for tau in (0.0, 0.07):
-        np.testing.assert_allclose(dyn.rhs(y, pv, tau)[:10], two_body_rhs_numpy(y, pv, tau),
+        np.testing.assert_allclose(dyn.rhs(y, params, tau)[:10], two_body_rhs_numpy(y, pv, tau),
                                    rtol=1e-10, atol=1e-12)
     # with an added-mass tensor (vortex mode): symmetric positive definite, inertial axes
     a = rng.standard_normal((3, 3)) * [[100.0], [100.0], [3000.0]]
     a = a @ a.T + np.diag([2e4, 3e4, 1e6])
-    pv[dyn.P_AM:dyn.P_AM + 6] = a[[0, 0, 1, 0, 1, 2], [0, 1, 1, 2, 2, 2]]
-    np.testing.assert_allclose(dyn.rhs(y, pv, 0.03)[:10], two_body_rhs_numpy(y, pv, 0.03),
+    aero["added_mass"] = a
+    np.testing.assert_allclose(dyn.rhs(y, params, 0.03)[:10], two_body_rhs_numpy(y, pv, 0.03),
                                rtol=1e-9, atol=1e-12)
 
 
@@ -133,19 +138,20 @@ def test_integrator_converges_to_a_tight_reference_solution():
     # always-taut cords (h0 smaller than half the rod), no gravity: a smooth trajectory
     from scipy.integrate import solve_ivp
 
-    pv = np.zeros(dyn.N_PARAMS)
-    pv[[dyn.P_MROD, dyn.P_MAIR, dyn.P_INERTIA]] = [72.0, 300.0, 9600.0]
-    pv[[dyn.P_BCX, dyn.P_BCY]] = [0.0, -1.0]
-    pv[[dyn.P_B1X, dyn.P_B1Y, dyn.P_B2X, dyn.P_B2Y]] = [20.0, 0.0, -20.0, 0.0]
-    pv[[dyn.P_MCARGO, dyn.P_K, dyn.P_H01, dyn.P_H02]] = [1000.0, 200.0, 10.0, 10.0]
+    params = dyn.new_parameters()
+    pv = params[0]
+    pv["rod_mass"], pv["body"]["air_mass"], pv["body"]["inertia"] = 72.0, 300.0, 9600.0
+    pv["body"]["com"] = [0.0, -1.0]
+    pv["body"]["ends"] = [[20.0, 0.0], [-20.0, 0.0]]
+    pv["cargo_mass"], pv["cord_stiffness"], pv["rest_length"] = 1000.0, 200.0, 10.0
     y0 = np.zeros(dyn.N_STATE)
     y0[3:5] = [0.5, -45.0]
     y0[8] = 1.0
-    ref = solve_ivp(lambda t, y: dyn.rhs(y, pv), (0.0, 10.0), y0, method="DOP853",
+    ref = solve_ivp(lambda t, y: dyn.rhs(y, params), (0.0, 10.0), y0, method="DOP853",
                     rtol=1e-13, atol=1e-13).y[:10, -1]
     errs = []
     for rtol in (1e-5, 1e-7, 1e-9, 1e-11):
-        y, _, _n, status = dyn.integrate(y0, pv, 10.0, 0.0, rtol, rtol * 1e-2, 100000)
+        y, _, _n, status = dyn.integrate(y0, params, 10.0, 0.0, rtol, rtol * 1e-2, 100000)
         assert status == dyn.ODE_OK
         errs.append(np.max(np.abs(y[:10] - ref)) / np.max(np.abs(ref)))
     assert errs[0] < 1e-4
@@ -154,13 +160,14 @@ def test_integrator_converges_to_a_tight_reference_solution():
 
 
 def test_integrator_reports_too_many_steps():
-    pv = np.zeros(dyn.N_PARAMS)
-    pv[[dyn.P_MROD, dyn.P_INERTIA, dyn.P_MCARGO, dyn.P_K, dyn.P_H01, dyn.P_H02]] = \
-        [72.0, 9600.0, 1000.0, 200.0, 10.0, 10.0]
-    pv[dyn.P_B1X], pv[dyn.P_B2X] = 20.0, -20.0
+    params = dyn.new_parameters()
+    pv = params[0]
+    pv["rod_mass"], pv["body"]["inertia"] = 72.0, 9600.0
+    pv["cargo_mass"], pv["cord_stiffness"], pv["rest_length"] = 1000.0, 200.0, 10.0
+    pv["body"]["ends"] = [[20.0, 0.0], [-20.0, 0.0]]
     y0 = np.zeros(dyn.N_STATE)
     y0[4] = -45.0
-    *_, status = dyn.integrate(y0, pv, 10.0, 0.0, 1e-10, 1e-12, 3)
+    *_, status = dyn.integrate(y0, params, 10.0, 0.0, 1e-10, 1e-12, 3)
     assert status == dyn.ODE_TOO_MANY_STEPS
 
 

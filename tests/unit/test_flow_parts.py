@@ -1,0 +1,94 @@
+"""The vortex method's pieces on their own: the owner of the free vortices, the bound
+sheet's impulse and the fidelity presets."""
+
+import numpy as np
+import pytest
+
+from parachute_env.flow import FIDELITIES, FlowConfig, FreeVortices, VortexFlow
+from parachute_env.flow.loads import bound_impulse, cumulative_circulation
+
+
+def test_free_vortices_stay_aligned_through_append_remove_and_merge():
+    rng = np.random.default_rng(0)
+    v = FreeVortices()
+    ids = v.append(*rng.standard_normal((3, 50)))
+    v.history[:, 0] = np.arange(50.0)
+    assert list(ids) == list(range(50)) and v.size == 50
+    gone = np.zeros(50, dtype=bool)
+    gone[[3, 7, 20]] = True
+    before = (v.x.copy(), v.g.copy())
+    x, _y, g = v.remove(gone)
+    assert x.size == 3 and v.size == 47
+    np.testing.assert_array_equal(x, before[0][gone])
+    np.testing.assert_array_equal(g, before[1][gone])
+    assert v.index_of(7) == -1 and v.index_of(8) == 6
+    np.testing.assert_array_equal(v.history[:, 0], v.ids.astype(float))  # still aligned
+    new = v.append(np.ones(2), np.ones(2), np.ones(2))
+    assert list(new) == [50, 51] and np.all(np.isnan(v.history[-2:]))
+    # merging conserves circulation and linear impulse (sum G (y, -x)), per sign
+    g_before = v.g.sum()
+    imp_before = np.array([v.g @ v.y, -(v.g @ v.x)])
+    v.merge_in_cells(np.zeros(2), np.ones(v.size, dtype=bool), 2.0)
+    assert v.size < 49
+    assert v.g.sum() == pytest.approx(g_before, rel=1e-12)
+    np.testing.assert_allclose([v.g @ v.y, -(v.g @ v.x)], imp_before, rtol=1e-11)
+    assert v.x.size == v.y.size == v.g.size == v.ids.size == v.history.shape[0]
+
+
+def test_bound_impulse_of_a_linear_sheet_against_quadrature():
+    rng = np.random.default_rng(1)
+    nodes = np.cumsum(rng.uniform(0.1, 0.3, (9, 2)), axis=0)
+    gamma = rng.standard_normal(9)
+    impulse, angular = bound_impulse(nodes, gamma)
+    # fine trapezoid quadrature of int gamma (y, -x) ds and int gamma |x|^2 / 2 ds
+    ref_i, ref_l = np.zeros(2), 0.0
+    for a, b, ga, gb in zip(nodes[:-1], nodes[1:], gamma[:-1], gamma[1:], strict=True):
+        u = np.linspace(0.0, 1.0, 4001)
+        pts = a + u[:, None] * (b - a)
+        gs = ga + u * (gb - ga)
+        ds = np.linalg.norm(b - a)
+        ref_i += ds * np.array([np.trapezoid(gs * pts[:, 1], u), -np.trapezoid(gs * pts[:, 0], u)])
+        ref_l += ds * np.trapezoid(0.5 * gs * np.sum(pts**2, axis=1), u)
+    np.testing.assert_allclose(impulse, ref_i, rtol=1e-6)
+    assert angular == pytest.approx(ref_l, rel=1e-6)
+    # Gamma(s) at the last midpoint plus the rest of the last panel is the whole bound sheet
+    cum = cumulative_circulation(nodes, gamma, 0.25)
+    length = np.linalg.norm(np.diff(nodes, axis=0), axis=1)
+    total = 0.25 + np.sum(0.5 * length * (gamma[:-1] + gamma[1:]))
+    rest = length[-1] * (gamma[-2] + 3 * gamma[-1]) / 8.0
+    assert cum[-1] + rest == pytest.approx(total, rel=1e-12)
+
+
+def test_added_mass_leaves_the_sheet_alone():
+    plate = np.array([[0.0, 0.5], [0.0, -0.5]])
+    flow = VortexFlow(plate, FlowConfig())
+    for _ in range(5):
+        flow.advance(0.04, (1.0, 0.1))
+    gamma, shed = flow.gamma.copy(), flow.shed_from_edge0
+    flow.added_mass(point=(0.1, 0.0))
+    np.testing.assert_array_equal(flow.gamma, gamma)
+    assert flow.shed_from_edge0 == shed
+
+
+@pytest.mark.parametrize("name", FIDELITIES)
+def test_fidelity_names_agree_across_flow_coupling_and_env(name):
+    from parachute_env import paper_params
+    from parachute_env.aero import VortexAero
+    from parachute_env.envs import ParachuteDescentEnv
+
+    viscosity = {"viscosity": 0.01} if name == "viscous" else {}
+    assert FlowConfig.fidelity(name, **viscosity).max_vortices >= 1000
+    assert VortexAero(paper_params(1), fidelity=name).fidelity == name
+    assert ParachuteDescentEnv(fidelity=name).fidelity == name
+
+
+def test_unknown_fidelity_names_the_field_everywhere():
+    from parachute_env import InvalidParameterError, paper_params
+    from parachute_env.aero import VortexAero
+    from parachute_env.envs import ParachuteDescentEnv
+
+    for make in (lambda: FlowConfig.fidelity("exact"),
+                 lambda: VortexAero(paper_params(1), fidelity="exact"),
+                 lambda: ParachuteDescentEnv(fidelity="exact")):
+        with pytest.raises(InvalidParameterError, match="fidelity"):
+            make()
