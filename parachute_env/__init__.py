@@ -41,8 +41,9 @@ def _register():
     import gymnasium
 
     if ENV_ID not in gymnasium.registry:
-        gymnasium.register(id=ENV_ID, entry_point="parachute_env.envs:ParachuteDescentEnv",
-                           max_episode_steps=300)
+        # no max_episode_steps: the env owns its length (episode_seconds / control_dt) and
+        # truncates itself; a TimeLimit from the registry would override episode_seconds
+        gymnasium.register(id=ENV_ID, entry_point="parachute_env.envs:ParachuteDescentEnv")
 
 
 _register()

@@ -205,6 +205,13 @@ class SolverOptions:
         A call of ``Simulator.step(dt)`` is split into staggered substeps so that
         omega dt_sub <= substep_safety for the stiffest mode (pitch under the cord torques,
         cords' axial modes); ``None`` takes dt in one staggered step.
+    corrector_passes : int
+        Passes of the shape-mechanics corrector in each substep (default 1): the ODE is
+        integrated again from the substep's start with the shape entries moving at the
+        secant rate between the old shape and the one just solved, and the shape is solved
+        again. 0 is the explicit predictor alone (shape entries extrapolated from the last
+        steps), which grows a spurious pitch oscillation when the cords are stiff (paper
+        simulation 2 at dt = 0.1 s; docs/model.md, section 7).
     """
 
     ode_rtol: float = 1e-8
@@ -213,6 +220,7 @@ class SolverOptions:
     max_shape_iterations: int = 100
     max_ode_substeps: int = 20000
     substep_safety: float | None = 0.5
+    corrector_passes: int = 1
 
     def __post_init__(self):
         for name in ("ode_rtol", "ode_atol", "shape_rtol"):
@@ -225,6 +233,8 @@ class SolverOptions:
                                check_positive("substep_safety", self.substep_safety))
         for name in ("max_shape_iterations", "max_ode_substeps"):
             object.__setattr__(self, name, check_integer(name, getattr(self, name), 1))
+        object.__setattr__(self, "corrector_passes",
+                           check_integer("corrector_passes", self.corrector_passes, 0))
 
 
 @dataclass(frozen=True)

@@ -206,6 +206,17 @@ class Simulator:
         self._state = self._make_state()
         return self._state
 
+    def __getstate__(self):
+        # _flat is a view of _params: pickle the record alone and view it again on load
+        state = self.__dict__.copy()
+        state.pop("_flat", None)
+        return state
+
+    def __setstate__(self, state):
+        self.__dict__.update(state)
+        if "_params" in state:
+            self._flat = self._params.view(np.float64)
+
     def _set_rest(self, rest):
         self._flat[_REST] = rest
 
@@ -354,32 +365,31 @@ class Simulator:
         return min(1000, max(1, math.ceil(dt * math.sqrt(omega2) / o.substep_safety)))
 
     def _substep(self, dt: float):
-        o = self.options
-        # 1. rigid-body ODE
-        y, h_next, _, status = dyn.integrate(self._y, self._params, dt, self._h_hint, o.ode_rtol,
-                                             o.ode_atol, o.max_ode_substeps)
-        if status == dyn.ODE_TOO_MANY_STEPS:
-            raise ConvergenceError(f"ODE step of {dt} s needed more than {o.max_ode_substeps} "
-                                   f"Runge-Kutta substeps at t={self._time:.6g} s")
-        if status != dyn.ODE_OK or not math.isfinite(float(y.sum())):
-            raise SimulationError(f"non-finite state in the ODE step at t={self._time:.6g} s")
-        # 2. shape and tension; the shape entries were extrapolated through the step at the
-        #    rates estimated for its midpoint, and the remaining jump conserves the canopy's
-        #    generalized momentum
-        previous = self._shape
-        shape, theta = self._solve_shape(y, self._loads, dt)
+        # 1.-2. the rigid-body ODE, then shape and tension; the corrector passes integrate
+        #    again with the shape entries moving at the secant rate to the shape just solved
         entries_old = self._flat[_BODY].copy()
+        start = self._y
+        for k in range(self.options.corrector_passes + 1):
+            y, h_next = self._integrate(start, dt)
+            shape, theta = self._solve_shape(y, self._loads, dt)
+            entries = self._shape_entries(shape)
+            diff = (entries - entries_old) / dt
+            if k < self.options.corrector_passes:
+                # the new rates change the rod's deformation momentum at the start: the start
+                # velocities are remapped to keep the canopy's momentum
+                start = self._y.copy()
+                self._jump(start, shape.mass, (entries_old, self._flat[_BODY_RATE].copy()),
+                           (entries_old, diff))
+                self._flat[_BODY_RATE] = diff
+        # the remaining jump of the shape entries from the ones the ODE used conserves the
+        # canopy's generalized momentum
+        previous = self._shape
         rates_old = self._flat[_BODY_RATE].copy()
-        entries = self._shape_entries(shape)
-        diff = (entries - entries_old) / dt
         # rates at the next step's midpoint, extrapolated from the last two backward
         # differences (second order; the last difference alone would make the scheme first
         # order through the rate-dependent inertial terms)
         rates = _midpoint_rates(diff, self._last_diff, dt)
-        predicted = entries_old + dt * rates_old
-        kinetic = self._kinetic(y, predicted, shape.mass)
-        self._remap_velocities(y, shape.mass, (predicted, rates_old), (entries, rates))
-        y[11] += self._kinetic(y, entries, shape.mass) - kinetic
+        self._jump(y, shape.mass, (entries_old + dt * rates_old, rates_old), (entries, rates))
         if not math.isfinite(float(y.sum())):
             raise SimulationError(f"non-finite state after the shape update at "
                                   f"t={self._time + dt:.6g} s")
@@ -390,6 +400,26 @@ class Simulator:
         # 3. aerodynamics with the new geometry and velocities
         self._loads = self.aero.advance(dt, self._kinematics(shape, previous))
         self._set_loads(self._loads, dt)
+
+    def _integrate(self, y0, dt):
+        """The rigid-body ODE over dt from the state y0 (Dormand-Prince 5(4))."""
+        o = self.options
+        y, h_next, _, status = dyn.integrate(y0, self._params, dt, self._h_hint, o.ode_rtol,
+                                             o.ode_atol, o.max_ode_substeps)
+        if status == dyn.ODE_TOO_MANY_STEPS:
+            raise ConvergenceError(f"ODE step of {dt} s needed more than {o.max_ode_substeps} "
+                                   f"Runge-Kutta substeps at t={self._time:.6g} s")
+        if status != dyn.ODE_OK or not math.isfinite(float(y.sum())):
+            raise SimulationError(f"non-finite state in the ODE step at t={self._time:.6g} s")
+        return y, h_next
+
+    def _jump(self, y, rod_mass, old, new):
+        """A jump of the shape entries and rates from ``old`` to ``new`` ((entries, rates)):
+        the velocities in y are remapped to conserve the canopy's momentum, and the change of
+        kinetic energy goes to the mass-change work y[11]."""
+        kinetic = self._kinetic(y, old[0], rod_mass)
+        self._remap_velocities(y, rod_mass, old, new)
+        y[11] += self._kinetic(y, new[0], rod_mass) - kinetic
 
     def _kinetic(self, y, entries, rod_mass):
         """Kinetic energy (J) of canopy, entrained air (relative to the wind) and cargo for

@@ -31,11 +31,12 @@ The loads are frozen during a step (``smooth = False``), as in the paper.
 from __future__ import annotations
 
 import math
+from contextlib import contextmanager
 from dataclasses import replace
 
 import numpy as np
 
-from ..errors import InvalidParameterError
+from ..errors import InvalidParameterError, SimulationError
 from ..flow import FlowConfig, VortexFlow
 from ..params import ParachuteParams, check_finite, check_integer, check_positive
 from ..physics.canopy import CanopyShape, rotation
@@ -43,6 +44,19 @@ from .base import Aerodynamics, AeroLoads, Kinematics
 from .lumped import stream_direction_body
 
 __all__ = ["VortexAero"]
+
+
+@contextmanager
+def _rod_as_body():
+    """The rod's shape is the flow's body: a shape the flow rejects (a rod that crosses
+    itself) is a physical failure of the simulation, not bad input."""
+    try:
+        yield
+    except InvalidParameterError as exc:
+        if exc.field != "body_xy":
+            raise
+        raise SimulationError(f"vortex method: the rod's shape is not a valid body "
+                              f"({exc})") from exc
 
 
 class VortexAero(Aerodynamics):
@@ -178,7 +192,8 @@ class VortexAero(Aerodynamics):
     def reset(self, kinematics: Kinematics) -> AeroLoads:
         rng = self.rng if self.rng is not None else np.random.default_rng(self.seed)
         body = self._body(kinematics)
-        self.flow = VortexFlow(body, self.config, rng=rng)
+        with _rod_as_body():
+            self.flow = VortexFlow(body, self.config, rng=rng)
         self.flow.start(kinematics.free_stream,
                         self._rotation_velocity(self.flow.nodes, kinematics.pitch_rate))
         self._w = np.array([*(-kinematics.free_stream), kinematics.pitch_rate])
@@ -193,7 +208,8 @@ class VortexAero(Aerodynamics):
     def advance(self, dt: float, kinematics: Kinematics) -> AeroLoads:
         kin = kinematics
         body = self._body(kin)
-        loads = self._advance_flow(dt, body, kin.free_stream, kin.pitch_rate)
+        with _rod_as_body():
+            loads = self._advance_flow(dt, body, kin.free_stream, kin.pitch_rate)
         #: the flow's own loads of the last step (2D, per unit span, with the reaction;
         #: the mean over the flow substeps)
         self.last_flow_loads = loads

@@ -125,8 +125,11 @@ class ParachuteDescentEnv(gym.Env):
       inversions come when the cords unload in a rebound; the quasi-static rod can recover
       from them, and a larger ``inversion_limit`` lets those episodes run on (how often
       they end so: docs/model.md, section 10).
-    - ``truncated`` at ``episode_seconds`` (default 30 s): 300 steps at control_dt = 0.1 s,
-      which is also the registered ``max_episode_steps``.
+    - ``truncated`` at ``episode_seconds`` (default 30 s): round(episode_seconds /
+      control_dt) steps, 300 at control_dt = 0.1 s. The env owns its length: it is
+      registered without ``max_episode_steps``, so ``gymnasium.make`` adds no ``TimeLimit``
+      that could disagree with ``episode_seconds`` (pass ``max_episode_steps`` to
+      ``gymnasium.make`` only to cut episodes shorter).
 
     ## Arguments
 

@@ -314,13 +314,44 @@ def merge_in_cells(x, y, g, extra, far, cell):
 
 
 @njit(cache=True)
+def _segments_intersect(ax, ay, bx, by, cx, cy, dx, dy):
+    """True if the closed segments a-b and c-d share a point, robust for (nearly) parallel
+    segments: those whose cross product is within rounding of zero intersect only if they
+    are collinear (c and d within rounding of the line a-b) and their projections on a-b
+    overlap."""
+    d1x = bx - ax
+    d1y = by - ay
+    d2x = dx - cx
+    d2y = dy - cy
+    l1 = np.hypot(d1x, d1y)
+    l2 = np.hypot(d2x, d2y)
+    den = d1x * d2y - d1y * d2x
+    ex = cx - ax
+    ey = cy - ay
+    tol = 1e-10
+    if abs(den) <= tol * l1 * l2:
+        # parallel: collinear if c lies on the line a-b (its distance within rounding)
+        if abs(ex * d1y - ey * d1x) > tol * l1 * (l1 + l2 + np.hypot(ex, ey)):
+            return False
+        tc = (ex * d1x + ey * d1y) / (l1 * l1)
+        td = ((dx - ax) * d1x + (dy - ay) * d1y) / (l1 * l1)
+        lo = min(tc, td)
+        hi = max(tc, td)
+        return max(lo, 0.0) <= min(hi, 1.0)
+    t = (ex * d2y - ey * d2x) / den
+    s = (ex * d1y - ey * d1x) / den
+    return -tol <= t <= 1.0 + tol and -tol <= s <= 1.0 + tol
+
+
+@njit(cache=True)
 def polyline_self_intersects(xy):
-    """True if two non-adjacent segments of the polyline xy (n, 2) intersect."""
+    """True if two non-adjacent segments of the polyline xy (n, 2) intersect; a straight or
+    nearly straight polyline at any angle does not."""
     m = xy.shape[0] - 1
     for i in range(m):
         for j in range(i + 2, m):
-            if _segments_cross(xy[i, 0], xy[i, 1], xy[i + 1, 0], xy[i + 1, 1],
-                               xy[j, 0], xy[j, 1], xy[j + 1, 0], xy[j + 1, 1]):
+            if _segments_intersect(xy[i, 0], xy[i, 1], xy[i + 1, 0], xy[i + 1, 1],
+                                   xy[j, 0], xy[j, 1], xy[j + 1, 0], xy[j + 1, 1]):
                 return True
     return False
 

@@ -15,8 +15,28 @@ from parachute_env.envs import ParachuteDescentEnv
 def test_registered_under_both_names():
     for env_id in ("ParachuteDescent-v0", "parachute_env:ParachuteDescent-v0"):
         env = gym.make(env_id)
-        assert env.spec.max_episode_steps == 300
+        # the env owns its length (episode_seconds / control_dt): no TimeLimit from the
+        # registry that could override it (issue 11)
+        assert env.spec.max_episode_steps is None
+        assert env.unwrapped.max_steps == 300
         env.close()
+
+
+@pytest.mark.parametrize("kwargs, steps", [({}, 300),
+                                           ({"episode_seconds": 60.0}, 600),
+                                           ({"control_dt": 0.05, "episode_seconds": 2.0}, 40),
+                                           ({"control_dt": 0.5, "episode_seconds": 3.0}, 6)])
+def test_episode_length_through_gymnasium_make(kwargs, steps):
+    env = gym.make("ParachuteDescent-v0", aero="lumped", **kwargs)
+    env.reset(seed=0)
+    n, truncated, terminated = 0, False, False
+    while not (truncated or terminated):
+        *_, terminated, truncated, info = env.step(np.zeros(2, dtype=np.float32))
+        n += 1
+    assert truncated and not terminated and n == steps
+    dt = kwargs.get("control_dt", 0.1)
+    assert info["time"] == pytest.approx(steps * dt)
+    env.close()
 
 
 def test_gymnasium_env_checker_passes_without_warnings(recwarn):

@@ -131,8 +131,9 @@ def test_bad_rest_lengths_raise(rest):
 def test_stiff_case_is_substepped_and_converges():
     # paper simulation 2: the 6000 kg cargo stretches the cords to 236 m and 40 kN; the pitch
     # mode under these tensions needs substeps at dt = 0.1 s
-    def final(dt, safety):
-        sim = Simulator.paper(2, options=SolverOptions(substep_safety=safety))
+    def final(dt, safety, passes=1):
+        sim = Simulator.paper(2, options=SolverOptions(substep_safety=safety,
+                                                       corrector_passes=passes))
         for _ in range(round(8.5 / dt)):
             st = sim.step(dt)
         return st, sim
@@ -142,8 +143,13 @@ def test_stiff_case_is_substepped_and_converges():
     fine, _ = final(0.0125, None)
     assert abs(coarse.pitch - fine.pitch) < 0.01  # rad
     np.testing.assert_allclose(coarse.cargo_position, fine.cargo_position, atol=0.05)
-    unsplit, _ = final(0.1, None)  # without substeps the coarse step goes astray
+    # the explicit predictor without substeps goes astray; the corrector alone brings it
+    # closer, and the substeps do the rest
+    unsplit, _ = final(0.1, None, passes=0)
     assert abs(unsplit.pitch - fine.pitch) > 0.05
+    corrected, _ = final(0.1, None)
+    assert abs(coarse.pitch - fine.pitch) < abs(corrected.pitch - fine.pitch) \
+        < abs(unsplit.pitch - fine.pitch)
 
 
 def test_unconverged_ode_raises_and_keeps_last_good_state():
@@ -220,3 +226,53 @@ def test_command_line_table(aero, capsys):
     assert columns >= 8
     if aero == "vortex":
         assert "vortices" in lines[1] and int(lines[-1].split()[-1]) > 0
+
+
+def _descent(sim_no, dt, seconds):
+    sim = Simulator.paper(sim_no)
+    n = round(seconds / dt)
+    t = dt * np.arange(1, n + 1)
+    pitch, vy = np.empty(n), np.empty(n)
+    for k in range(n):
+        st = sim.step(dt)
+        pitch[k], vy[k] = st.pitch, st.canopy_velocity[1]
+    return t, np.degrees(pitch), vy
+
+
+@pytest.mark.parametrize("sim_no", [1, 2])
+def test_lumped_descent_does_not_depend_on_the_env_step(sim_no):
+    # the env's control steps 0.1, 0.05 and 0.025 s against a run at 0.005 s, over 90 s with
+    # the risers held: the pitch envelope (the peak of each 10 s from 30 s on), the RMS
+    # pitch and the descent speed over the last 30 s agree within 5 %. (Before the
+    # corrector pass, simulation 2's envelope grew to 47 deg at 0.1 s against 5.4.)
+    def figures(dt):
+        t, p, vy = _descent(sim_no, dt, 90.0)
+        envelope = np.mean([np.abs(p[(t > a) & (t <= a + 10)]).max() for a in range(30, 90, 10)])
+        late = t > 60.0
+        return np.array([envelope, np.sqrt(np.mean(p[t > 30.0] ** 2)), np.mean(vy[late])])
+
+    ref = figures(0.005)
+    for dt in (0.1, 0.05, 0.025):
+        np.testing.assert_allclose(figures(dt), ref, rtol=0.05, err_msg=f"dt={dt}")
+
+
+def test_pitch_converges_at_second_order_over_a_whole_episode():
+    # paper simulation 2, the pitch at the end of a 30 s episode: it oscillates by +-5.5 deg,
+    # so its value at one instant measures the accumulated phase error
+    p_at = {dt: _descent(2, dt, 30.0)[1][-1] for dt in (0.02, 0.01, 0.005, 0.0025)}
+    errors = [abs(p_at[dt] - p_at[0.0025]) for dt in (0.02, 0.01, 0.005)]
+    orders = np.log2(np.array(errors[:-1]) / np.array(errors[1:]))
+    assert np.all(orders > 1.5), (p_at, orders)
+
+
+def test_a_pickled_simulator_continues_bit_for_bit():
+    import pickle
+
+    sim = Simulator.paper(2)
+    for _ in range(5):
+        sim.step(0.1)
+    clone = pickle.loads(pickle.dumps(sim))
+    for _ in range(20):
+        a, b = sim.step(0.1, rest_lengths=(39.0, 41.0)), clone.step(0.1, rest_lengths=(39.0, 41.0))
+    np.testing.assert_array_equal(a.cargo_position, b.cargo_position)
+    assert a.pitch == b.pitch

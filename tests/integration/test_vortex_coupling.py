@@ -204,3 +204,36 @@ def test_paper_fidelity_flow_steps_follow_flow_dt():
         before = sim.aero.flow._steps
         sim.step(dt)
         assert sim.aero.flow._steps - before == steps
+
+
+def test_a_flat_pitched_canopy_runs_in_vortex_mode():
+    # a nearly rigid rod stays straight: pitched, it is a straight inclined polyline, which
+    # the flow once rejected as self-intersecting (an error out of env.step)
+    sim = Simulator.paper(1, aero="vortex", bending_stiffness=1e13, pitch=0.5)
+    for _ in range(10):
+        st = sim.step(0.1)
+    assert np.isfinite(st.drag_coefficient) and st.aero["n_vortices"] > 0
+    assert np.ptp(sim.canopy_shape.whole[:, 1]) < 1e-3  # flat
+
+
+def test_a_rod_that_crosses_itself_is_a_simulation_failure():
+    from parachute_env import SimulationError
+    from parachute_env.physics.canopy import CanopyShape
+
+    sim = Simulator.paper(1)
+    shape = sim.canopy_shape
+    kin = Kinematics(time=0.0, shape=shape, previous_shape=shape, position=np.zeros(2),
+                     velocity=np.array([0.0, -3.0]), pitch=0.0, pitch_rate=0.0,
+                     wind=np.zeros(2))
+    aero = VortexAero(sim.params)
+    aero.reset(kin)
+    # half 1 curls back under half 2 and crosses it near x = -5 m
+    h2 = shape.half2
+    u = np.linspace(0.0, 1.0, h2.shape[0])
+    h1 = np.column_stack([-10.0 * u, -2.0 * np.sin(2.0 * np.pi * u)])
+    crossed = CanopyShape(h1, h2, sim.params.rod_density)
+    bad = Kinematics(time=0.1, shape=crossed, previous_shape=shape, position=np.zeros(2),
+                     velocity=np.array([0.0, -3.0]), pitch=0.0, pitch_rate=0.0,
+                     wind=np.zeros(2))
+    with pytest.raises(SimulationError, match="not a valid body"):
+        aero.advance(0.1, bad)

@@ -92,3 +92,38 @@ def test_unknown_fidelity_names_the_field_everywhere():
                  lambda: ParachuteDescentEnv(fidelity="exact")):
         with pytest.raises(InvalidParameterError, match="fidelity"):
             make()
+
+
+@pytest.mark.parametrize("n", [3, 5, 17, 41, 65])
+def test_straight_polylines_at_any_angle_are_valid_bodies(n):
+    from parachute_env.flow.body import check_polyline
+
+    # 41 collinear points of a plate at 30 deg used to be "a self-intersecting polyline"
+    for angle in np.radians(np.arange(0.0, 180.0, 7.5)):
+        s = np.linspace(-0.5, 0.5, n)
+        xy = np.column_stack([s * np.cos(angle), s * np.sin(angle)]) + np.array([12.3, -4.5])
+        check_polyline(xy)
+        # and nearly straight: rounding-level bends
+        bent = xy + 1e-12 * np.random.default_rng(n).standard_normal(xy.shape)
+        check_polyline(bent)
+
+
+def test_self_crossing_polylines_are_still_rejected():
+    from parachute_env import InvalidParameterError
+    from parachute_env.flow.body import check_polyline
+
+    for xy in ([[0, 0], [1, 0], [1, 1], [0.5, -1.0]],            # crosses
+               [[0, 0], [1, 0], [2, 0], [1.5, 0.0], [0.5, 0.0]],  # folds back onto itself
+               [[0, 0], [1, 1], [2, 0], [1, 0.0 + 1e-13], [1, 2]]):  # touches at a point
+        with pytest.raises(InvalidParameterError, match="self-intersecting"):
+            check_polyline(np.array(xy, dtype=float))
+
+
+def test_a_flat_plate_at_incidence_given_as_many_points_runs():
+    # the case: 41 collinear points at 30 deg in the standalone flow
+    s = np.linspace(-0.5, 0.5, 41)
+    a = np.radians(30.0)
+    flow = VortexFlow(np.column_stack([s * np.cos(a), s * np.sin(a)]), FlowConfig())
+    for _ in range(10):
+        loads = flow.advance(0.04, (1.0, 0.0))
+    assert np.isfinite(loads.cd) and loads.n_vortices == 22
