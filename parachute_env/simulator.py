@@ -265,9 +265,10 @@ class Simulator:
                           pitch_rate=float(y[7]), wind=self._wind)
 
     # ------------------------------------------------------------------ shape
-    def _solve_shape(self, y, loads: AeroLoads | None, tau: float = 0.0):
+    def _solve_shape(self, y, loads: AeroLoads | None, tau: float = 0.0, guess=None):
         """Step 2: both halves' quasi-static shapes for the cargo at its new position; the
-        cords' damping uses their rate of stretch at the time tau (s) of the step."""
+        cords' damping uses their rate of stretch at the time tau (s) of the step. ``guess``:
+        the halves' relative segment angles to start from (default: the last shape's)."""
         p, o = self.params, self.options
         psi = y[2]
         rel = y[3:5] - y[0:2]
@@ -278,7 +279,7 @@ class Simulator:
             q = self._zero_load if loads is None or loads.normal_load is None \
                 else loads.normal_load[i]
             damping = p.cord_damping * cords.rigid_rate[i]
-            theta0 = self._theta_rel[i] + alpha
+            theta0 = (self._theta_rel if guess is None else guess)[i] + alpha
             th, _, status, _, pivot = kernels.hanging_half(
                 theta0, alpha, self._seg, p.bending_stiffness, self._weight, q, rel[0], rel[1],
                 p.cord_stiffness, self._rest[i], damping, o.shape_rtol, o.max_shape_iterations)
@@ -368,10 +369,10 @@ class Simulator:
         # 1.-2. the rigid-body ODE, then shape and tension; the corrector passes integrate
         #    again with the shape entries moving at the secant rate to the shape just solved
         entries_old = self._flat[_BODY].copy()
-        start = self._y
+        start, theta = self._y, None
         for k in range(self.options.corrector_passes + 1):
             y, h_next = self._integrate(start, dt)
-            shape, theta = self._solve_shape(y, self._loads, dt)
+            shape, theta = self._solve_shape(y, self._loads, dt, guess=theta)
             entries = self._shape_entries(shape)
             diff = (entries - entries_old) / dt
             if k < self.options.corrector_passes:

@@ -28,15 +28,22 @@ def rim_depth(snap):
     return -0.5 * (body[0, 1] + body[-1, 1])
 
 
-def test_runs_complete(sim1):
+def test_smoke_replay_runs_complete(sim1):
+    # a smoke test: the paper states nothing that this checks
     fsi, nofsi, *_ = sim1
     assert fsi.failure is None and nofsi.failure is None
 
 
+@pytest.mark.xfail(strict=True, reason="disagreement: our C_D noise about its trend is about "
+                   "0.04, under half the paper's 0.1, which is the standard deviation over 50 "
+                   "flow iterations at a fixed shape in the paper's quasi-steady coupling; "
+                   "ours is the step-to-step noise of the physical-time coupling "
+                   "(docs/paper-comparison.md)")
 def test_cd_is_noisy_at_the_size_the_paper_shows(sim1):
-    # "noisy because of the statistical nature of the vortex method" (Fig. 3, about 0.1)
+    # "noisy because of the statistical nature of the vortex method"; "this averaged
+    # standard deviation to be of the order of 0.1" (Sec. V): within a factor of two
     noise = sim1[2]["drag_coefficient_noise"]
-    assert 0.02 < noise < 0.3
+    assert 0.05 < noise < 0.2
 
 
 def test_cd_rises_peaks_and_falls(sim1):
@@ -49,14 +56,18 @@ def test_cd_rises_peaks_and_falls(sim1):
     assert cd[np.argmin(np.abs(t - 8.0))] < 0.5 * s["drag_coefficient_peak"]
 
 
-def test_shape_differs_with_and_without_fsi(sim1):
-    # Fig. 11 at 5.1 s: the rim depths differ by more than 10 %
+def test_smoke_shape_differs_with_and_without_fsi(sim1):
+    # a smoke test: Fig. 11 (5.1 s) shows the two shapes apart but gives no number; the rim
+    # depths differ by more than 10 %
     a = rim_depth(sim1[0].snapshots[5.1])
     b = rim_depth(sim1[1].snapshots[5.1])
     assert abs(a - b) > 0.1 * b
 
 
-def test_vertical_velocity_increases_from_rest(sim1):
+def test_smoke_vertical_velocity_increases_from_rest(sim1):
+    # a smoke test of the paper's "initially this velocity increases because u_p = 0"; the
+    # quantitative check is the start's acceleration against Newton's law with the air's
+    # inertia (tests/integration/test_vortex_coupling.py)
     v = sim1[2]["vertical_velocity"]
     assert 0.0 > v["2"] > v["5"] > v["8"]
 

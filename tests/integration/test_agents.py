@@ -42,7 +42,21 @@ def test_evaluation_harness_writes_table_and_plot(tmp_path):
 
 
 def test_evaluation_harness_passes_env_kwargs(tmp_path):
-    main(["--episodes", "1", "--scenarios", "paper1", "--out", str(tmp_path),
-          "--env-kwargs", "aero=vortex", "episode_seconds=2.0"])
-    rows = (tmp_path / "evaluation.csv").read_text().splitlines()
-    assert len(rows) == 3  # header, passive, PD
+    import csv
+
+    def table(*kwargs):
+        out = tmp_path / "_".join(kwargs).replace("=", "-")
+        main(["--episodes", "1", "--scenarios", "paper2", "--out", str(out),
+              "--env-kwargs", "aero=lumped", *kwargs])
+        with open(out / "evaluation.csv") as f:
+            return {row["controller"]: row for row in csv.DictReader(f)}
+
+    # a 2 s episode has no sample after 10 s: the peak column is NaN
+    short = table("episode_seconds=2.0")
+    assert len(short) == 2 and short["PD"]["peak_pitch_after_10s_deg"] == "nan"
+    # the actuator's stroke reaches the env: PD moves the risers, but not with no stroke
+    moving = table("episode_seconds=12.0")
+    stuck = table("episode_seconds=12.0", "actuator_stroke=1e-9")
+    assert float(moving["PD"]["peak_pitch_after_10s_deg"]) > 0.0
+    assert float(moving["PD"]["actuator_travel_m"]) > 0.1
+    assert float(stuck["PD"]["actuator_travel_m"]) < 1e-3

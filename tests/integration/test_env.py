@@ -10,6 +10,7 @@ import pytest
 import parachute_env  # noqa: F401  (registers the env)
 from parachute_env import InvalidParameterError
 from parachute_env.envs import ParachuteDescentEnv
+from parachute_env.envs.descent import OBSERVATION_BOUNDS
 
 
 def test_registered_under_both_names():
@@ -112,6 +113,32 @@ def test_reward_terms_in_info_sum_to_reward():
     for key in ("pitch", "pitch_rate", "swing", "swing_rate", "drag_coefficient",
                 "drag_coefficient_2d", "n_vortices", "failure"):
         assert key in info
+
+
+def _docstring_reward(obs, action):
+    """The class docstring's formula with the default weights, from the observation:
+    -((psi/0.2)^2 + 0.5 (psi'/0.4)^2 + (swing/0.2)^2 + 0.5 (swing'/0.4)^2 + 0.1 |a|^2)."""
+    obs = np.asarray(obs, dtype=float)
+    return -((obs[0] / 0.2) ** 2 + 0.5 * (obs[1] / 0.4) ** 2 + (obs[2] / 0.2) ** 2
+             + 0.5 * (obs[3] / 0.4) ** 2 + 0.1 * float(np.dot(action, action)))
+
+
+def test_reward_follows_the_docstring_formula_from_the_observations():
+    # independent of the env's own terms: the reward rebuilt from what the agent observes
+    assert _docstring_reward([np.radians(6.0), 0.0, np.radians(6.0), 0.0] + [0.0] * 8,
+                             np.zeros(2)) == pytest.approx(-0.55, abs=0.005)
+    env = ParachuteDescentEnv(scenario="random", aero="lumped")
+    env.reset(seed=4)
+    rng = np.random.default_rng(0)
+    checked = 0
+    for _ in range(60):
+        action = rng.uniform(-1.0, 1.0, 2)
+        obs, reward, terminated, truncated, _ = env.step(action)
+        assert reward == pytest.approx(_docstring_reward(obs, action), rel=1e-5, abs=1e-9)
+        checked += abs(reward) > 1e-3
+        if terminated or truncated:
+            break
+    assert checked > 30  # the angles and rates are not all zero
 
 
 def test_truncation_at_time_limit_and_termination_on_failure():
@@ -223,15 +250,19 @@ def test_soak_random_actions_across_scenarios(aero):
     envs = [ParachuteDescentEnv(scenario=s, aero=aero) for s in ("paper1", "paper2", "random")]
     for k, env in enumerate(envs):
         env.reset(seed=k)
+    space = envs[0].observation_space
     tracemalloc.start()
-    steps, memory = 0, []
+    steps, memory, at_bound, failures = 0, [], np.zeros(space.shape, dtype=int), 0
     while steps < 10_000:
         for k, env in enumerate(envs):
             obs, reward, terminated, truncated, info = env.step(rng.uniform(-1, 1, 2))
             assert np.all(np.isfinite(obs)) and math.isfinite(reward)
-            assert env.observation_space.contains(obs)
-            # the fast fidelity's vortex budget holds
-            assert info["n_vortices"] <= 1000
+            # the observations are clipped to their bounds: count how often the physics
+            # reaches one (the clipping would hide it from observation_space.contains)
+            at_bound += (obs <= space.low) | (obs >= space.high)
+            if aero == "vortex":  # the fast fidelity's vortex budget holds
+                assert 0 < info["n_vortices"] <= 1000
+            failures += info["failure"] is not None
             if terminated or truncated:
                 env.reset(seed=steps + k)
             steps += 1
@@ -239,3 +270,66 @@ def test_soak_random_actions_across_scenarios(aero):
             memory.append(tracemalloc.get_traced_memory()[0])
     tracemalloc.stop()
     assert memory[-1] < memory[1] + 2_000_000  # flat: no growth beyond 2 MB
+    if aero == "lumped":
+        # lumped physics stays well inside every bound, and random actions break nothing
+        assert not at_bound.any(), dict(zip([b[0] for b in OBSERVATION_BOUNDS], at_bound,
+                                            strict=True))
+        assert failures == 0
+    else:
+        # in vortex mode only C_D and C_L may leave their bounds (start from rest, collapse)
+        others = np.ones(space.shape, dtype=bool)
+        others[[10, 11]] = False
+        assert not at_bound[others].any() and at_bound.sum() < 0.01 * steps
+
+
+def test_random_scenario_draws_stay_inside_their_ranges_and_cover_them():
+    from parachute_env.scenarios import RANDOM_RANGES, make_scenario
+
+    rng = np.random.default_rng(0)
+    seen = {k: [] for k in RANDOM_RANGES}
+    for _ in range(300):
+        params, state = make_scenario("random", rng)
+        values = {"pitch": state.pitch, "cargo_x": state.cargo_position[0],
+                  "cargo_y": state.cargo_position[1], "cargo_vx": state.cargo_velocity[0],
+                  "cargo_vy": state.cargo_velocity[1], "cargo_mass": params.cargo_mass,
+                  "cord_stiffness": params.cord_stiffness, "wind_x": params.wind[0]}
+        assert params.wind[1] == 0.0
+        for key, value in values.items():
+            seen[key].append(value)
+    for key, (lo, hi) in RANDOM_RANGES.items():
+        v = np.array(seen[key])
+        assert v.min() >= lo and v.max() <= hi, key
+        # uniform: 300 draws reach within 3 % of the range's ends
+        assert v.min() < lo + 0.03 * (hi - lo) and v.max() > hi - 0.03 * (hi - lo), key
+
+
+def test_env_in_the_wind_drifts_with_it():
+    # the random scenario's steady wind: the canopy, pulled by the drag of the relative
+    # wind, picks up the wind's horizontal speed (exponentially, with the drag's time scale)
+    env = ParachuteDescentEnv(scenario="random", aero="lumped", episode_seconds=90.0)
+    env.reset(seed=11)
+    wind = env.sim.params.wind[0]
+    assert abs(wind) > 0.5
+    relative = []
+    for _ in range(900):
+        obs, *_ = env.step(np.zeros(2))
+        relative.append(obs[6])
+    assert obs[4] == pytest.approx(wind, rel=0.02)  # canopy_vx
+    # the cargo swings under the canopy, but drifts with it
+    assert np.mean(relative[-300:]) == pytest.approx(0.0, abs=0.02 * abs(wind))
+
+
+def test_env_runs_at_paper_fidelity():
+    env = ParachuteDescentEnv(scenario="paper1", fidelity="paper", episode_seconds=1.0)
+    obs, info = env.reset(seed=0)
+    counts = []
+    for _ in range(10):
+        obs, reward, terminated, truncated, info = env.step(np.zeros(2, dtype=np.float32))
+        counts.append(info["n_vortices"])
+        assert np.all(np.isfinite(obs)) and env.observation_space.contains(obs)
+        assert np.isfinite(reward)
+    assert truncated and not terminated
+    # ten flow steps of 0.01 s per env step, two vortices shed per flow step (a few are
+    # absorbed by the rod as it starts to move)
+    assert counts[0] == 20
+    assert np.all(np.diff(counts) <= 20) and 180 <= counts[-1] <= 200

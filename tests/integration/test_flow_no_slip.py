@@ -149,3 +149,37 @@ def test_normal_plate_drag_at_re70_lies_in_the_range_and_converges(kw):
     base = mean_cd(70.0)
     assert 1.9 <= base <= 2.4
     assert mean_cd(70.0, **kw) == pytest.approx(base, rel=0.05)
+
+
+@pytest.mark.parametrize("incidence_deg", [30.0, 90.0])
+def test_sheet_strength_is_the_analytic_flat_plate_distribution(incidence_deg):
+    # Kelvin's theorem is a row of the solve; the distribution is not: a flat plate of
+    # chord c in a uniform stream with zero circulation carries the jump of tangential
+    # velocity gamma(s) = 2 U_n s / sqrt((c/2)^2 - s^2) (potential flow; s from the centre
+    # along the plate, U_n the stream's component along the plate's left normal)
+    a = np.radians(incidence_deg)
+    t = np.array([np.cos(a), np.sin(a)])
+    plate = np.outer([-0.5, 0.5], t)
+    flow = VortexFlow(plate, FlowConfig(creation="no_slip", viscosity=0.01, n_panels=80,
+                                        max_vortices=4000))
+    stream = np.array([1.0, 0.0])
+    flow.start(stream)
+    s = flow.nodes @ t
+    u_n = stream @ np.array([-t[1], t[0]])
+    inner = np.abs(s) < 0.4
+    exact = 2.0 * u_n * s[inner] / np.sqrt(0.25 - s[inner] ** 2)
+    np.testing.assert_allclose(flow.gamma[inner], exact, rtol=0.01, atol=1e-3)
+
+
+def test_normal_plate_drag_at_re100_in_a_short_window():
+    # the default suite's absolute flow check, a short variant of the slow Re 100 test:
+    # 2D Navier-Stokes gives a mean C_D of 2.42 for the normal plate at Re 100 (Goktepeli
+    # 2025, FUJECE 4(3) 545-556); the viscous vortex method's mean over t U/c in (10, 25]
+    # lies within 10 % of it, and its pressure and impulse forces agree within 2 %
+    plate = np.array([[0.0, 0.5], [0.0, -0.5]])
+    h = fixed_body_history(plate, 1.0, 25.0, dt=0.02, fidelity="viscous", viscosity=0.01)
+    late = h["t"] > 10.0
+    cd = h["cd"][late].mean()
+    assert cd == pytest.approx(2.42, rel=0.10)
+    assert h["cd_pressure"][late].mean() == pytest.approx(cd, rel=0.02)
+    assert h["budget_limited"].sum() == 0

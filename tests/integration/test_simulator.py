@@ -276,3 +276,69 @@ def test_a_pickled_simulator_continues_bit_for_bit():
         a, b = sim.step(0.1, rest_lengths=(39.0, 41.0)), clone.step(0.1, rest_lengths=(39.0, 41.0))
     np.testing.assert_array_equal(a.cargo_position, b.cargo_position)
     assert a.pitch == b.pitch
+
+
+def test_energy_of_a_rigid_canopy_is_conserved_without_any_correction():
+    # a shape that cannot change (a very stiff rod), no air, undamped cords: nothing moves the
+    # mass matrix, so kinetic + elastic + bending + gravitational energy is conserved as it
+    # stands, with no mass-change work to subtract (a free fall with slack and taut cords)
+    sim = Simulator.paper(1, air_density=0.0, bending_stiffness=1e13)
+    e0 = sim.energy()
+    internal = e0["kinetic"] + e0["elastic"] + e0["bending"]
+    worst, correction = 0.0, 0.0
+    for _ in range(2000):  # 20 s
+        sim.step(0.01)
+        e = sim.energy()
+        worst = max(worst, abs(e["total"] - e0["total"]))
+        correction = max(correction, abs(e["work_mass_change"]))
+    assert worst <= 1e-4 * internal
+    assert correction <= 1e-5 * internal
+
+
+@pytest.mark.parametrize("sim_no", [1, 2])
+def test_mass_change_work_is_bounded_by_the_omitted_deformation_energy(sim_no):
+    # A flexible rod, no air, no gravity: the mass-change work is the energy the
+    # quasi-static rod exchanges with the deformation motion it omits. Measured from the
+    # shape's history alone (not from the simulator's accounting), that motion carries the
+    # kinetic energy rho int (v_rigid . v_def + |v_def|^2 / 2) ds; the correction must stay
+    # within its largest value. (With gravity the correction also holds gravity's work on the
+    # deformation momentum, which grows with the fall; hence no gravity here.)
+    from parachute_env.physics.canopy import rotation
+
+    dt = 0.01
+    sim = Simulator.paper(sim_no, air_density=0.0, gravity=0.0, cargo_velocity=(1.0, -2.0))
+    rho = sim.params.rod_density
+    previous = sim.canopy_shape.whole.copy()
+    correction, omitted = 0.0, 0.0
+    for _ in range(2000):
+        st = sim.step(dt)
+        body = sim.canopy_shape.whole
+        rot = rotation(st.pitch)
+        v_def = ((body - previous) / dt) @ rot.T
+        previous = body.copy()
+        pts = body @ rot.T
+        v_rigid = st.canopy_velocity + st.pitch_rate * np.column_stack([-pts[:, 1], pts[:, 0]])
+        ds = np.hypot(*np.diff(body, axis=0).T)
+        density = np.sum(v_rigid * v_def, axis=1) + 0.5 * np.sum(v_def**2, axis=1)
+        omitted = max(omitted, abs(rho * np.sum(0.5 * (density[:-1] + density[1:]) * ds)))
+        correction = max(correction, abs(sim.energy()["work_mass_change"]))
+    assert correction > 10.0  # the shape does move: the bound is not empty
+    assert correction <= omitted
+
+
+def test_lumped_canopy_in_a_steady_wind_drifts_at_the_wind_speed():
+    # drag acts on the velocity relative to the air: after 120 s the system moves with the
+    # wind horizontally and descends at the still-air speed
+    # (the mean over the last 30 s: the swing goes on)
+    still = Simulator.paper(1)
+    windy = Simulator.paper(1, wind=(2.0, 0.0))
+    late = []
+    for k in range(1200):
+        a, b = still.step(0.1), windy.step(0.1)
+        if k >= 900:
+            late.append((b.canopy_velocity[0], b.cargo_velocity[0], b.canopy_velocity[1],
+                         a.canopy_velocity[1]))
+    canopy_vx, cargo_vx, windy_vy, still_vy = np.mean(late, axis=0)
+    assert canopy_vx == pytest.approx(2.0, rel=0.01)
+    assert cargo_vx == pytest.approx(2.0, rel=0.01)
+    assert windy_vy == pytest.approx(still_vy, rel=0.01)

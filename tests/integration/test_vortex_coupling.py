@@ -63,8 +63,14 @@ def _run(aero, seconds, **kw):
     return sim, np.array(out)
 
 
-def test_vortex_mode_descent_settles_at_the_drag_balance_of_its_own_mean_cd():
-    sim, out = _run("vortex", 50.0)
+@pytest.fixture(scope="module")
+def descent_50s():
+    return _run("vortex", 50.0)
+
+
+def test_vortex_mode_descent_settles_at_the_drag_balance_of_its_own_mean_cd(descent_50s):
+    # a consistency check: any error of the flow's C_D passes it (the next test is absolute)
+    sim, out = descent_50s
     p = sim.params
     late = out[:, 0] > 40.0
     v = -out[late, 2].mean()
@@ -73,6 +79,23 @@ def test_vortex_mode_descent_settles_at_the_drag_balance_of_its_own_mean_cd():
     v_t = math.sqrt(2 * (p.cargo_mass + p.rod_mass) * p.gravity
                     / (p.air_density * p.kappa * cd2 * area))
     assert v == pytest.approx(v_t, rel=0.08)
+
+
+def test_vortex_mode_descent_speed_is_that_of_a_round_canopy(descent_50s):
+    # absolute: solid flat circular canopies have C_D 1.5-1.8 on the projected area (Knacke,
+    # Parachute Recovery Systems Design Manual, Table 5-1: C_D0 0.75-0.80 on the nominal
+    # area, projected diameter 0.67-0.70 of the nominal; shared/notes/canopy-data.md); the
+    # descent over 40-50 s is then within sqrt(2 W / (rho C_D A_p)) for that range. Ours
+    # sits at the top of it (C_D 1.79 from the balance, for seeds 0-3) and is still falling:
+    # the wake is still forming (2.5 over 20-30 s, docs/model.md section 10)
+    sim, out = descent_50s
+    p = sim.params
+    late = out[:, 0] > 40.0
+    v = -out[late, 2].mean()
+    area = out[late, 3].mean()
+    weight = (p.cargo_mass + p.rod_mass) * p.gravity
+    v_fast, v_slow = (math.sqrt(2 * weight / (p.air_density * cd * area)) for cd in (1.5, 1.8))
+    assert v_slow <= v <= v_fast
 
 
 def test_vortex_mode_damps_the_pitch_oscillation_of_paper_simulation_1():
@@ -237,3 +260,27 @@ def test_a_rod_that_crosses_itself_is_a_simulation_failure():
                      wind=np.zeros(2))
     with pytest.raises(SimulationError, match="not a valid body"):
         aero.advance(0.1, bad)
+
+
+@pytest.mark.parametrize("aero", ["vortex", "lumped"])
+def test_start_from_rest_accelerates_as_newton_with_the_air_inertia(aero):
+    # At rest there is no drag: the canopy starts under its weight and the cords' pull alone,
+    # against its own mass plus the air's inertia: the flow's added mass (vortex mode) or
+    # the entrained air rho_A V (lumped mode). a_y = (-m_r g - sum T_i e_iy) / (m_r + m_air)
+    from parachute_env.physics.canopy import rotation
+
+    sim = Simulator.paper(1, aero=aero)
+    p = sim.params
+    st = sim.state
+    shape = sim.canopy_shape
+    pull = 0.0
+    for tension, end in zip(st.tension, (shape.half1[-1], shape.half2[-1]), strict=True):
+        e = st.canopy_position + rotation(st.pitch) @ end - st.cargo_position
+        pull += tension * e[1] / np.linalg.norm(e)
+    air = sim.loads.added_mass[1, 1] if aero == "vortex" else p.air_density * shape.volume
+    a_y = (-shape.mass * p.gravity - pull) / (shape.mass + air)
+    dt = 0.01
+    v = sim.step(dt).canopy_velocity[1]
+    assert v / dt == pytest.approx(a_y, rel=0.05)
+    if aero == "vortex":  # 35-38 t of air against 72 kg of rod: a slow start
+        assert abs(a_y) < 0.05 * p.gravity
