@@ -8,11 +8,16 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["PDController", "PassiveController"]
+__all__ = ["DEFAULT_PD_GAINS", "LUMPED_PD_GAINS", "PDController", "PassiveController",
+           "pd_for"]
 
-#: PD gains (pitch, pitch rate, swing, swing rate) from ``python -m agents.tune_pd``
-#: (random search, 80 candidates, random scenario, seeds 1000-1007, lumped aerodynamics)
-DEFAULT_PD_GAINS = (-0.48, -1.43, -1.53, 1.73)
+#: PD gains (pitch, pitch rate, swing, swing rate) from ``python -m agents.tune_pd`` in the
+#: env's default mode (vortex aerodynamics; random search, 50 candidates, random scenario,
+#: seeds 1000-1003, 30 s episodes)
+DEFAULT_PD_GAINS = (-7.51, -4.23, 1.72, 1.08)
+#: the same in lumped mode (``--env-kwargs aero=lumped --candidates 80 --seeds 1000 ...
+#: 1007``)
+LUMPED_PD_GAINS = (-0.48, -1.43, -1.53, 1.73)
 
 
 class _Controller:
@@ -56,3 +61,10 @@ class PDController(_Controller):
     def _act(self, obs):
         u = float(self.gains @ obs[:4])
         return np.clip(np.array([u, -u]), -1.0, 1.0)
+
+
+def pd_for(env_kwargs=None) -> PDController:
+    """The PD controller tuned for the env that ``env_kwargs`` make: the lumped gains for
+    ``aero="lumped"``, the default mode's otherwise."""
+    lumped = (env_kwargs or {}).get("aero") == "lumped"
+    return PDController(LUMPED_PD_GAINS if lumped else DEFAULT_PD_GAINS)

@@ -2,13 +2,16 @@
 
 Run:  python -m agents.evaluate [--episodes 20] [--scenarios paper1 paper2 random]
                                 [--out runs/evaluation] [--seed0 20000] [--policy RUN_DIR]
-                                [--env-kwargs aero=lumped ...]
+                                [--env-kwargs aero=lumped ...] [--video DIR]
 
 The env runs with its defaults (vortex mode) unless ``--env-kwargs`` says otherwise.
 
 Writes ``evaluation.md`` and ``evaluation.csv`` (one row per controller and scenario: mean
 return, RMS pitch, RMS swing, peak |pitch| after 10 s, actuator travel, failures) and
-``traces.png`` (pitch and swing against time for one seed) into the output folder. The
+``traces.png`` (pitch and swing against time for one seed) into the output folder. With
+``--video DIR``, one episode per controller (the last scenario, the first seed) is also
+recorded through Gymnasium's ``RecordVideo`` from the env's ``rgb_array`` frames, as
+``DIR/<controller>-<scenario>-episode-0.mp4`` (needs moviepy: the ``video`` extra). The
 seeds start at ``--seed0`` (20000), away from those used to tune the PD gains (1000-1007),
 to train PPO (0, 1) and to select its checkpoints (10000 on).
 """
@@ -23,10 +26,10 @@ import numpy as np
 
 from parachute_env.envs import ParachuteDescentEnv
 
-from .controllers import PassiveController, PDController
+from .controllers import PassiveController, pd_for
 from .kwargs import parse_kwargs
 
-__all__ = ["COLUMNS", "evaluate", "markdown_table", "run_episode"]
+__all__ = ["COLUMNS", "evaluate", "markdown_table", "record_video", "run_episode"]
 
 COLUMNS = ("controller", "scenario", "episodes", "mean_return", "rms_pitch_deg",
            "rms_swing_deg", "peak_pitch_after_10s_deg", "actuator_travel_m", "failures")
@@ -72,6 +75,32 @@ def run_episode(policy, scenario: str, seed: int, env_kwargs=None) -> dict:
             "swing": np.array(swing), "travel": travel, "failed": failed}
 
 
+def record_video(policy, name: str, scenario: str, seed: int, folder: str,
+                 env_kwargs=None) -> str:
+    """Record one episode of ``policy`` as an MP4 in ``folder`` (Gymnasium's RecordVideo,
+    one frame at the reset and one per step, at 1 / control_dt frames per second); returns
+    its path."""
+    import warnings
+
+    from gymnasium.wrappers import RecordVideo
+
+    env = ParachuteDescentEnv(scenario=scenario, render_mode="rgb_array", **(env_kwargs or {}))
+    prefix = f"{name}-{scenario}"
+    with warnings.catch_warnings():
+        # one folder for all controllers, each with its own file name prefix
+        warnings.filterwarnings("ignore", message=".*Overwriting existing videos.*")
+        env = RecordVideo(env, video_folder=folder, name_prefix=prefix,
+                          episode_trigger=lambda episode: episode == 0, disable_logger=True)
+    obs, _ = env.reset(seed=seed)
+    done = False
+    while not done:
+        action, _ = policy.predict(obs, deterministic=True)
+        obs, _, terminated, truncated, _ = env.step(action)
+        done = terminated or truncated
+    env.close()
+    return os.path.join(folder, f"{prefix}-episode-0.mp4")
+
+
 def evaluate(policy, scenario: str, episodes: int, seed0: int = 20_000,
              env_kwargs=None) -> dict:
     """Metrics over ``episodes`` seeded episodes (angles in degrees, travel in m)."""
@@ -98,10 +127,12 @@ def main(argv=None):
                         help="a PPO run folder (model.zip, vecnormalize.pkl) to compare too")
     parser.add_argument("--env-kwargs", nargs="*", default=None,
                         help="env arguments key=value, e.g. aero=vortex")
+    parser.add_argument("--video", default=None, metavar="DIR",
+                        help="also record one episode per controller as MP4 into DIR")
     args = parser.parse_args(argv)
     env_kwargs = parse_kwargs(args.env_kwargs)
     os.makedirs(args.out, exist_ok=True)
-    policies = {"passive": PassiveController(), "PD": PDController()}
+    policies = {"passive": PassiveController(), "PD": pd_for(env_kwargs)}
     if args.policy is not None:
         from .ppo import PPOPolicy
 
@@ -122,6 +153,11 @@ def main(argv=None):
     _traces(policies, args.scenarios[-1], args.seed0, os.path.join(args.out, "traces.png"),
             env_kwargs)
     print(f"wrote {args.out}/evaluation.md, evaluation.csv, traces.png")
+    if args.video is not None:
+        for name, policy in policies.items():
+            path = record_video(policy, name, args.scenarios[-1], args.seed0, args.video,
+                                env_kwargs)
+            print(f"wrote {path}")
 
 
 def _traces(policies, scenario, seed, path, env_kwargs=None):

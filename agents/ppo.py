@@ -15,11 +15,15 @@ import yaml
 
 from parachute_env import ENV_ID
 
-__all__ = ["PPOPolicy", "build", "load_hyperparams", "make_env_fn", "ppo_kwargs", "train"]
+__all__ = ["PPOPolicy", "build", "load_hyperparams", "load_run_config", "make_env_fn",
+           "ppo_kwargs", "train"]
 
 HYPERPARAMS = os.path.join(os.path.dirname(__file__), "hyperparams", "ppo.yml")
 # the YAML keys that set up the run; every other key is an argument of SB3's PPO
-RUN_KEYS = ("env_kwargs", "normalize", "n_envs", "n_timesteps", "policy")
+RUN_KEYS = ("env_kwargs", "normalize", "n_envs", "n_timesteps", "policy", "checkpoint_freq",
+            "eval_freq")
+# what train() adds to a run folder's config.yml besides the config
+_SAVED_KEYS = ("env_id", "seed", "command", "init_from", "resumed_from")
 
 
 def load_hyperparams(env_id: str = ENV_ID, path: str = HYPERPARAMS, **overrides) -> dict:
@@ -33,8 +37,10 @@ def load_hyperparams(env_id: str = ENV_ID, path: str = HYPERPARAMS, **overrides)
     return config
 
 
-def make_env_fn(env_kwargs: dict, seed: int, monitor_dir: str | None = None):
-    """A picklable factory of a Monitor-wrapped env seeded with ``seed``."""
+def make_env_fn(env_kwargs: dict, seed: int, monitor_dir: str | None = None,
+                append: bool = False):
+    """A picklable factory of a Monitor-wrapped env seeded with ``seed``; ``append``: add
+    to an existing monitor log (a resumed run continues its learning curve)."""
 
     def _make():
         import gymnasium as gym
@@ -45,7 +51,8 @@ def make_env_fn(env_kwargs: dict, seed: int, monitor_dir: str | None = None):
         env = gym.make(ENV_ID, **env_kwargs)
         env.reset(seed=seed)
         return Monitor(env, None if monitor_dir is None else os.path.join(monitor_dir,
-                                                                          str(seed)))
+                                                                          str(seed)),
+                       override_existing=not append)
 
     return _make
 
@@ -67,15 +74,16 @@ def ppo_kwargs(config: dict) -> dict:
     return kwargs
 
 
-def build(config: dict, seed: int, run_dir: str):
-    """(model, training VecEnv, evaluation VecEnv) for a config and a seed."""
+def build(config: dict, seed: int, run_dir: str, append: bool = False):
+    """(model, training VecEnv, evaluation VecEnv) for a config and a seed; ``append``: the
+    monitor logs continue (a resumed run)."""
     from stable_baselines3 import PPO
     from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecNormalize
 
     n_envs = int(config["n_envs"])
     monitor = os.path.join(run_dir, "monitor")
     os.makedirs(monitor, exist_ok=True)
-    fns = [make_env_fn(config["env_kwargs"], seed + i, monitor) for i in range(n_envs)]
+    fns = [make_env_fn(config["env_kwargs"], seed + i, monitor, append) for i in range(n_envs)]
     venv = SubprocVecEnv(fns) if n_envs > 1 else DummyVecEnv(fns)
     eval_env = DummyVecEnv([make_env_fn(config["env_kwargs"], seed + 10_000)])
     if config.get("normalize", False):
@@ -94,21 +102,58 @@ def build(config: dict, seed: int, run_dir: str):
     return model, venv, eval_env
 
 
+def _latest_checkpoint(run_dir: str) -> tuple[str, str | None]:
+    """The newest checkpoint of a run folder: (model path, VecNormalize path or None)."""
+    import glob
+    import re
+
+    found = []
+    for path in glob.glob(os.path.join(run_dir, "checkpoints", "ppo_*_steps.zip")):
+        m = re.search(r"ppo_(\d+)_steps\.zip$", path)
+        if m:
+            found.append((int(m.group(1)), path))
+    if not found:
+        raise FileNotFoundError(f"no checkpoint ppo_<steps>_steps.zip in {run_dir}/checkpoints")
+    steps, path = max(found)
+    stats = os.path.join(run_dir, "checkpoints", f"ppo_vecnormalize_{steps}_steps.pkl")
+    return path, stats if os.path.exists(stats) else None
+
+
+def load_run_config(run_dir: str) -> tuple[dict, int]:
+    """The config and seed saved in a run folder's config.yml."""
+    with open(os.path.join(run_dir, "config.yml")) as f:
+        saved = yaml.safe_load(f)
+    config = {k: v for k, v in saved.items() if k not in _SAVED_KEYS}
+    return config, int(saved["seed"])
+
+
 def train(config: dict, seed: int, run_dir: str, progress_bar: bool = True,
-          init_from: str | None = None):
-    """Train, saving config, command line, checkpoints, the best and final models and the
-    VecNormalize statistics into ``run_dir``. ``init_from``: a run folder whose weights and
-    normalization statistics to start from (fine-tuning). Returns the model."""
+          init_from: str | None = None, resume: bool = False):
+    """Train, saving config, command line, checkpoints (with their VecNormalize statistics),
+    the best and final models and the VecNormalize statistics into ``run_dir``.
+    ``init_from``: a run folder whose weights and normalization statistics to start from
+    (fine-tuning). ``resume``: continue the run in ``run_dir`` from its newest checkpoint up
+    to ``n_timesteps`` in all (its learning curve continues). Returns the model."""
+    from stable_baselines3 import PPO
     from stable_baselines3.common.callbacks import CheckpointCallback, EvalCallback
     from stable_baselines3.common.vec_env import VecNormalize
 
     os.makedirs(run_dir, exist_ok=True)
-    with open(os.path.join(run_dir, "config.yml"), "w") as f:
-        command = " ".join(["python", *sys.argv])
+    command = " ".join(["python", *sys.argv])
+    checkpoint = _latest_checkpoint(run_dir) if resume else None
+    name = "config_resumed.yml" if resume else "config.yml"
+    with open(os.path.join(run_dir, name), "w") as f:
         yaml.safe_dump({"env_id": ENV_ID, "seed": seed, "command": command,
-                        "init_from": init_from, **config}, f, sort_keys=False)
-    model, venv, eval_env = build(config, seed, run_dir)
-    if init_from is not None:
+                        "init_from": init_from,
+                        "resumed_from": None if checkpoint is None else checkpoint[0],
+                        **config}, f, sort_keys=False)
+    model, venv, eval_env = build(config, seed, run_dir, append=resume)
+    if checkpoint is not None:
+        path, stats = checkpoint
+        if isinstance(venv, VecNormalize) and stats is not None:
+            venv = VecNormalize.load(stats, venv.venv)
+        model = PPO.load(path, env=venv, device="cpu")
+    elif init_from is not None:
         model.set_parameters(os.path.join(init_from, "model.zip"), device="cpu")
         stats = os.path.join(init_from, "vecnormalize.pkl")
         if isinstance(venv, VecNormalize) and os.path.exists(stats):
@@ -123,14 +168,18 @@ def train(config: dict, seed: int, run_dir: str, progress_bar: bool = True,
 
     n_envs = int(config["n_envs"])
     callbacks = [
-        SyncNormalization(eval_env, n_eval_episodes=3, eval_freq=max(20_000 // n_envs, 1),
+        SyncNormalization(eval_env, n_eval_episodes=3,
+                          eval_freq=max(int(config.get("eval_freq", 20_000)) // n_envs, 1),
                           best_model_save_path=os.path.join(run_dir, "best"),
                           log_path=os.path.join(run_dir, "eval"), deterministic=True),
-        CheckpointCallback(save_freq=max(100_000 // n_envs, 1),
-                           save_path=os.path.join(run_dir, "checkpoints"), name_prefix="ppo"),
+        CheckpointCallback(save_freq=max(int(config.get("checkpoint_freq", 100_000)) // n_envs,
+                                         1),
+                           save_path=os.path.join(run_dir, "checkpoints"), name_prefix="ppo",
+                           save_vecnormalize=True),
     ]
-    model.learn(total_timesteps=int(config["n_timesteps"]), callback=callbacks,
-                progress_bar=progress_bar)
+    remaining = int(config["n_timesteps"]) - (model.num_timesteps if resume else 0)
+    model.learn(total_timesteps=max(remaining, 0), callback=callbacks,
+                progress_bar=progress_bar, reset_num_timesteps=not resume)
     model.save(os.path.join(run_dir, "model.zip"))
     if isinstance(venv, VecNormalize):
         venv.save(os.path.join(run_dir, "vecnormalize.pkl"))

@@ -2,7 +2,7 @@
 ``parachute-train``).
 
 Run:  python train.py [--timesteps N] [--seed S] [--n-envs K] [--env-kwargs key=value ...]
-                      [--out DIR] [--init-from RUN_DIR]
+                      [--out DIR] [--init-from RUN_DIR] [--resume RUN_DIR]
 
 Hyperparameters come from ``agents/hyperparams/ppo.yml`` (RL Zoo style); the options override
 them. The run folder (default ``runs/ppo_<seed>``) keeps config.yml (resolved config, seed,
@@ -52,15 +52,25 @@ def main(argv=None):
     parser.add_argument("--eval-episodes", type=int, default=5)
     parser.add_argument("--init-from", default=None,
                         help="run folder to fine-tune from (model.zip, vecnormalize.pkl)")
+    parser.add_argument("--resume", default=None, metavar="RUN_DIR",
+                        help="continue a run from its newest checkpoint (its config and seed; "
+                             "--timesteps may raise the total)")
     args = parser.parse_args(argv)
 
-    from .controllers import PassiveController, PDController
+    from .controllers import PassiveController, pd_for
     from .evaluate import evaluate, markdown_table
-    from .ppo import PPOPolicy, load_hyperparams, train
+    from .ppo import PPOPolicy, load_hyperparams, load_run_config, train
 
-    config = load_hyperparams(n_timesteps=args.timesteps, n_envs=args.n_envs,
-                              env_kwargs=parse_kwargs(args.env_kwargs))
-    run_dir = args.out or os.path.join("runs", f"ppo_{args.seed}")
+    if args.resume is not None:
+        run_dir = args.resume
+        config, seed = load_run_config(run_dir)
+        if args.timesteps is not None:
+            config["n_timesteps"] = args.timesteps
+        args.seed = seed
+    else:
+        config = load_hyperparams(n_timesteps=args.timesteps, n_envs=args.n_envs,
+                                  env_kwargs=parse_kwargs(args.env_kwargs))
+        run_dir = args.out or os.path.join("runs", f"ppo_{args.seed}")
     try:
         import rich  # noqa: F401
         import tqdm  # noqa: F401
@@ -68,9 +78,10 @@ def main(argv=None):
         progress = True
     except ImportError:
         progress = False
-    train(config, args.seed, run_dir, progress_bar=progress, init_from=args.init_from)
+    train(config, args.seed, run_dir, progress_bar=progress, init_from=args.init_from,
+          resume=args.resume is not None)
     learning_curve(run_dir, os.path.join(run_dir, "learning_curve.png"))
-    policies = {"passive": PassiveController(), "PD": PDController(),
+    policies = {"passive": PassiveController(), "PD": pd_for(config["env_kwargs"]),
                 "PPO": PPOPolicy(run_dir)}
     env_kwargs = {k: v for k, v in config["env_kwargs"].items() if k != "scenario"}
     rows = [{"controller": name, "scenario": scenario,

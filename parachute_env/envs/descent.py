@@ -204,6 +204,7 @@ class ParachuteDescentEnv(gym.Env):
         self._renderer = None
         self._steps = 0
         self._last_obs = None
+        self._command = None  # the last action's commanded rest lengths (m), for frames
 
     # ------------------------------------------------------------------ gymnasium API
     def reset(self, *, seed=None, options=None):
@@ -218,6 +219,7 @@ class ParachuteDescentEnv(gym.Env):
         self.actuator = RiserActuator(params.cord_rest_length, self.actuator_stroke,
                                       self.actuator_rate)
         self._steps = 0
+        self._command = None
         angles = self._angles(self.sim.state)
         obs = self._observation(self.sim.state, angles)
         self._last_obs = obs
@@ -232,6 +234,7 @@ class ParachuteDescentEnv(gym.Env):
         if not np.all(np.isfinite(a)):
             raise InvalidParameterError("action", action, "must be finite")
         a = np.clip(a, -1.0, 1.0)
+        self._command = self.actuator.target(a)
         rest = self.actuator.step(a, self.control_dt)
         failure = None
         try:
@@ -267,7 +270,7 @@ class ParachuteDescentEnv(gym.Env):
             from .render import Renderer
 
             self._renderer = Renderer(human=self.render_mode == "human")
-        return self._renderer.draw(self.sim.state, self._vortices())
+        return self._renderer.draw(self.sim.state, self._vortices(), self._command)
 
     def close(self):
         if self._renderer is not None:

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from agents.controllers import PassiveController, PDController
+from agents.controllers import LUMPED_PD_GAINS, PassiveController, PDController, pd_for
 from agents.evaluate import COLUMNS, evaluate, main, run_episode
 
 
@@ -28,7 +28,7 @@ def test_pd_damps_pitch_and_swing_against_passive_on_random_scenario():
         m = evaluate(policy, "random", episodes=3, seed0=20_000, env_kwargs={"aero": "lumped"})
         return m["rms_pitch_deg"] + m["rms_swing_deg"]
 
-    assert measure(PDController()) < 0.8 * measure(PassiveController())
+    assert measure(PDController(LUMPED_PD_GAINS)) < 0.8 * measure(PassiveController())
 
 
 def test_evaluation_harness_writes_table_and_plot(tmp_path):
@@ -60,3 +60,23 @@ def test_evaluation_harness_passes_env_kwargs(tmp_path):
     assert float(moving["PD"]["peak_pitch_after_10s_deg"]) > 0.0
     assert float(moving["PD"]["actuator_travel_m"]) > 0.1
     assert float(stuck["PD"]["actuator_travel_m"]) < 1e-3
+
+
+def test_evaluation_records_a_playable_video_per_controller(tmp_path):
+    iio = pytest.importorskip("imageio.v3")
+    pytest.importorskip("moviepy")
+    video = tmp_path / "video"
+    main(["--episodes", "1", "--scenarios", "paper1", "--out", str(tmp_path / "eval"),
+          "--env-kwargs", "aero=lumped", "episode_seconds=2.0", "--video", str(video)])
+    for name in ("passive", "PD"):
+        path = video / f"{name}-paper1-episode-0.mp4"
+        frames = iio.imread(path)  # decodes: the file plays
+        # a frame at the reset and one per step of 0.1 s
+        assert frames.shape[0] == 21 and frames.shape[-1] == 3
+        assert frames.std() > 1.0  # not a blank picture
+
+
+def test_pd_gains_follow_the_env_mode():
+    assert np.array_equal(pd_for({"aero": "lumped"}).gains, LUMPED_PD_GAINS)
+    assert not np.array_equal(pd_for({}).gains, LUMPED_PD_GAINS)
+    assert np.array_equal(pd_for({"aero": "vortex"}).gains, pd_for().gains)

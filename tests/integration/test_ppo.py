@@ -113,3 +113,58 @@ def test_train_and_evaluate_run_from_outside_the_checkout(tmp_path):
                  "print(load_hyperparams()['n_envs'])"]):
         out = subprocess.run(cmd, cwd=tmp_path, capture_output=True, text=True, timeout=120)
         assert out.returncode == 0, out.stderr
+
+
+def _tiny_config(**kw):
+    return load_hyperparams(n_timesteps=256, n_envs=1, n_steps=128, batch_size=64, n_epochs=1,
+                            checkpoint_freq=128, eval_freq=10**9,
+                            env_kwargs={"aero": "lumped", "episode_seconds": 5.0}, **kw)
+
+
+def _curve(run_dir):
+    import glob
+
+    rows = []
+    for path in sorted(glob.glob(os.path.join(run_dir, "monitor", "*.monitor.csv"))):
+        rows += [line for line in open(path).read().splitlines()[2:]]
+    return [tuple(float(x) for x in r.split(",")[:2]) for r in rows]  # (return, length)
+
+
+def test_the_same_seed_gives_the_same_learning_curve(tmp_path):
+    a = train(_tiny_config(), seed=5, run_dir=str(tmp_path / "a"), progress_bar=False)
+    b = train(_tiny_config(), seed=5, run_dir=str(tmp_path / "b"), progress_bar=False)
+    curve = _curve(str(tmp_path / "a"))
+    assert len(curve) >= 3 and curve == _curve(str(tmp_path / "b"))
+    for key, value in a.policy.state_dict().items():
+        assert np.array_equal(value.numpy(), b.policy.state_dict()[key].numpy()), key
+    train(_tiny_config(), seed=6, run_dir=str(tmp_path / "c"), progress_bar=False)
+    assert _curve(str(tmp_path / "c")) != curve
+
+
+def test_training_resumes_from_its_checkpoint(tmp_path):
+    from agents.ppo import load_run_config
+
+    run = str(tmp_path / "run")
+    train(_tiny_config(), seed=7, run_dir=run, progress_bar=False)
+    assert os.path.exists(os.path.join(run, "checkpoints", "ppo_256_steps.zip"))
+    assert os.path.exists(os.path.join(run, "checkpoints", "ppo_vecnormalize_256_steps.pkl"))
+    before = len(_curve(run))
+    config, seed = load_run_config(run)
+    assert seed == 7 and config["n_timesteps"] == 256
+    config["n_timesteps"] = 512
+    model = train(config, seed, run, progress_bar=False, resume=True)
+    assert model.num_timesteps == 512  # counted on from the checkpoint's 256
+    assert os.path.exists(os.path.join(run, "checkpoints", "ppo_512_steps.zip"))
+    assert len(_curve(run)) > before  # the learning curve continues
+    saved = yaml.safe_load(open(os.path.join(run, "config_resumed.yml")))
+    assert saved["resumed_from"].endswith("ppo_256_steps.zip")
+
+
+def test_train_command_line_resumes_a_run(tmp_path):
+    from agents.train import main
+
+    run = str(tmp_path / "run")
+    train(_tiny_config(), seed=8, run_dir=run, progress_bar=False)
+    main(["--resume", run, "--timesteps", "384", "--eval-episodes", "1"])
+    assert os.path.exists(os.path.join(run, "checkpoints", "ppo_384_steps.zip"))
+    assert (tmp_path / "run" / "evaluation.md").exists()
