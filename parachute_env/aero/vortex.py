@@ -43,7 +43,10 @@ from ..physics.canopy import CanopyShape, rotation
 from .base import Aerodynamics, AeroLoads, Kinematics
 from .lumped import stream_direction_body
 
-__all__ = ["VortexAero"]
+__all__ = ["RELAXATION_INTERVAL", "VortexAero"]
+
+#: the interval (s) over which ``VortexAero``'s relaxation fractions apply
+RELAXATION_INTERVAL = 0.1
 
 
 @contextmanager
@@ -76,14 +79,18 @@ class VortexAero(Aerodynamics):
     seed : int
         Seed used when no Generator is given.
     relaxation : float
-        Under-relaxation of the handed-over force and moment in (0, 1]: each step moves them
-        this fraction of the way to the new flow values (1: none; default 0.5). It filters the
-        flow's short spikes (vortices crossing the rod) and damps a step-to-step oscillation
-        of the compensated loads in heavily loaded cases.
+        Under-relaxation of the handed-over force and moment in (0, 1]: in every 0.1 s they
+        move this fraction of the way to the new flow values (1: none; default 0.5, a time
+        constant of 0.14 s), whatever the step: a step of dt moves them
+        1 - (1 - relaxation)^(dt / 0.1 s) of the way. It filters the flow's short spikes
+        (vortices crossing the rod) and damps a step-to-step oscillation of the compensated
+        loads in heavily loaded cases.
     pressure_relaxation : float
-        The same for the pressure on the rod (default 0.05, a time constant of 2 s at
-        dt = 0.1 s): the pressure -> shape -> flow loop oscillates from step to step with
-        0.2 (docs/model.md, section 10).
+        The same for the pressure on the rod (default 0.05 per 0.1 s, a time constant of
+        1.95 s): the pressure -> shape -> flow loop oscillates from step to step with 0.2
+        (docs/model.md, section 10). Defined per 0.1 s of physical time, the filters are
+        the same at every step and substep (as a fraction per step they were stronger at
+        large steps and too weak at small ones, where the coupling failed).
     acceleration_pressure : bool
         Load the rod with the flow's whole pressure jump (default) or without the pressure
         of the canopy's acceleration.
@@ -223,7 +230,8 @@ class VortexAero(Aerodynamics):
         circ = np.array([*loads.force, loads.moment]) + mass @ dwdt
         dp = loads.pressure_jump if self.acceleration_pressure \
             else loads.pressure_jump - dp_unit @ dwdt
-        return self._loads(kin, circ, dp, loads.n_vortices, dwdt, mass, (loads.cd, loads.cl))
+        return self._loads(kin, circ, dp, loads.n_vortices, dwdt, mass, (loads.cd, loads.cl),
+                           dt)
 
     def _advance_flow(self, dt, body, stream, rate):
         """The flow's steps through one mechanics step; the mean of their loads."""
@@ -251,7 +259,7 @@ class VortexAero(Aerodynamics):
                        cd=float(mean[3]), cl=float(mean[4]), cm=float(mean[5]),
                        pressure_force=mean[6], pressure_moment=float(mean[7]))
 
-    def _loads(self, kin, circ, dp2d, n_vortices, dwdt, mass=None, raw=None):
+    def _loads(self, kin, circ, dp2d, n_vortices, dwdt, mass=None, raw=None, dt=None):
         """The AeroLoads for the flow's 2D loads ``circ`` (force x, y and moment per unit
         span, without the acceleration reaction) and pressure jump ``dp2d``: scaled to 3D,
         the pressure mapped to the rod's nodes, filtered, and handed over as coefficients."""
@@ -263,7 +271,7 @@ class VortexAero(Aerodynamics):
         width = 2.0 * area / (math.pi * shape.rim_radius) if shape.rim_radius > 0 else 0.0
         f3, m3 = self._to_3d(circ, s, d, e, side, width)
         q1, q2 = self._rod_pressure(s * dp2d)
-        r = self._filter(np.concatenate([f3, [m3], q1, q2]))
+        r = self._filter(np.concatenate([f3, [m3], q1, q2]), dt)
         cd, cl, cm = self._coefficients(kin, r[:3], d, e, area, side, width)
         added = None if mass is None else s * self._isotropic(mass)
         extras = self._diagnostics(cd, cl, cm, s, n_vortices, raw, dwdt, added)
@@ -301,10 +309,10 @@ class VortexAero(Aerodynamics):
         s_mid = (np.concatenate([[0.0], np.cumsum(seg)[:-1]]) + 0.5 * seg) / seg.sum()
         return np.interp(self._f1, s_mid, dp), -np.interp(self._f2, s_mid, dp)
 
-    def _filter(self, new):
-        """The handed-over force, moment and pressure: the two-step mean, then the
-        relaxation (``relaxation`` for the force and moment, ``pressure_relaxation`` for the
-        pressure)."""
+    def _filter(self, new, dt):
+        """The handed-over force, moment and pressure after a step of dt (s; None at the
+        reset): the two-step mean, then the relaxation (``relaxation`` for the force and
+        moment, ``pressure_relaxation`` for the pressure, each per 0.1 s)."""
         if self.two_step_mean:
             # the mean of this step's and the last step's values: no gain at the step-to-step
             # (period-2) oscillation of the pressure -> shape -> flow loop
@@ -312,11 +320,12 @@ class VortexAero(Aerodynamics):
             self._last_new = new
             if last is not None and last.size == new.size:
                 new = 0.5 * (new + last)
-        if self._relaxed is None:
+        if self._relaxed is None or dt is None:
             self._relaxed = new
         else:
-            w = np.full(new.size, self.pressure_relaxation)
-            w[:3] = self.relaxation
+            steps = dt / RELAXATION_INTERVAL
+            w = np.full(new.size, 1.0 - (1.0 - self.pressure_relaxation) ** steps)
+            w[:3] = 1.0 - (1.0 - self.relaxation) ** steps
             self._relaxed = self._relaxed + w * (new - self._relaxed)
         return self._relaxed
 

@@ -34,10 +34,10 @@ def test_smoke_replay_runs_complete(sim1):
     assert fsi.failure is None and nofsi.failure is None
 
 
-@pytest.mark.xfail(strict=True, reason="disagreement: our C_D noise about its trend is about "
-                   "0.04, under half the paper's 0.1, which is the standard deviation over 50 "
-                   "flow iterations at a fixed shape in the paper's quasi-steady coupling; "
-                   "ours is the step-to-step noise of the physical-time coupling "
+@pytest.mark.xfail(strict=True, reason="disagreement: our C_D noise about its trend is "
+                   "0.035-0.05, half the paper's 0.1 or less, which is the standard deviation "
+                   "over 50 flow iterations at a fixed shape in the paper's quasi-steady "
+                   "coupling; ours is the step-to-step noise of the physical-time coupling "
                    "(docs/paper-comparison.md)")
 def test_cd_is_noisy_at_the_size_the_paper_shows(sim1):
     # "noisy because of the statistical nature of the vortex method"; "this averaged

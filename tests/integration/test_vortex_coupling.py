@@ -284,3 +284,21 @@ def test_start_from_rest_accelerates_as_newton_with_the_air_inertia(aero):
     assert v / dt == pytest.approx(a_y, rel=0.05)
     if aero == "vortex":  # 35-38 t of air against 72 kg of rod: a slow start
         assert abs(a_y) < 0.05 * p.gravity
+
+
+def test_relaxation_acts_in_physical_time_not_per_step():
+    # the filters are fractions per 0.1 s: a jump of the flow's loads is followed the same way
+    # by one step of 0.1 s or four of 0.025 s (the substeps of a stiff case), and after 1 s
+    # the remaining gap is (1 - relaxation)^10 whatever the step
+    params = ParachuteParams()
+    out = []
+    for dt, n in ((0.1, 10), (0.025, 40), (0.0125, 80)):
+        aero = VortexAero(params, relaxation=0.5, pressure_relaxation=0.05, two_step_mean=False)
+        aero._relaxed = None
+        aero._filter(np.zeros(5), None)
+        for _ in range(n):
+            value = aero._filter(np.ones(5), dt)
+        out.append(value.copy())
+    for value in out:
+        np.testing.assert_allclose(value[:3], 1.0 - 0.5**10, rtol=1e-12)
+        np.testing.assert_allclose(value[3:], 1.0 - 0.95**10, rtol=1e-12)
