@@ -38,17 +38,16 @@ AERO_LOADS = np.dtype([
 ])
 
 
-_SLOT = {name: field_slice(AERO_LOADS, name) for name in AERO_LOADS.names}
-_PRODUCTS = slice(_SLOT["drag_area"].start, _SLOT["moment_volume"].stop)
-# the fields are stored in this order, one after the other
-assert [_SLOT[n].start for n in AERO_LOADS.names] == \
-    [0, 1, 2, 3, 4, 5, 6, 8, 9] and _SLOT["added_mass"].stop == 18
+_PRODUCTS = slice(field_slice(AERO_LOADS, "drag_area").start,
+                  field_slice(AERO_LOADS, "moment_volume").stop)
 _NO_ADDED_MASS = np.zeros(9)
 
 
 def write_loads(flat, loads, rates=(0.0, 0.0, 0.0)) -> None:
     """Copy an ``AeroLoads`` into the float view ``flat`` (18,) of an :data:`AERO_LOADS`
-    record, with the rates (per s) of its drag area, lift area and moment volume."""
+    record, with the rates (per s) of its drag area, lift area and moment volume. The values
+    go in the dtype's field order (a packed dtype stores them one after the other;
+    tests/unit/test_force_law.py reads them back by name)."""
     added = _NO_ADDED_MASS if loads.added_mass is None else np.ravel(loads.added_mass)
     flat[:] = np.concatenate(((loads.drag_area, loads.lift_area, loads.moment_volume), rates,
                               loads.force, (loads.moment,), added))

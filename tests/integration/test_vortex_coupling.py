@@ -68,16 +68,19 @@ def descent_50s():
     return _run("vortex", 50.0)
 
 
-def test_vortex_mode_descent_settles_at_the_drag_balance_of_its_own_mean_cd(descent_50s):
-    # a consistency check: any error of the flow's C_D passes it (the next test is absolute)
-    sim, out = descent_50s
+def _late_descent(descent):
+    """(params, mean descent speed m/s, mean projected area m^2, weight N) over 40-50 s."""
+    sim, out = descent
     p = sim.params
     late = out[:, 0] > 40.0
-    v = -out[late, 2].mean()
-    cd2 = out[late, 4].mean()
-    area = out[late, 3].mean()
-    v_t = math.sqrt(2 * (p.cargo_mass + p.rod_mass) * p.gravity
-                    / (p.air_density * p.kappa * cd2 * area))
+    return p, -out[late, 2].mean(), out[late, 3].mean(), (p.cargo_mass + p.rod_mass) * p.gravity
+
+
+def test_vortex_mode_descent_settles_at_the_drag_balance_of_its_own_mean_cd(descent_50s):
+    # a consistency check: any error of the flow's C_D passes it (the next test is absolute)
+    p, v, area, weight = _late_descent(descent_50s)
+    cd2 = descent_50s[1][descent_50s[1][:, 0] > 40.0, 4].mean()
+    v_t = math.sqrt(2 * weight / (p.air_density * p.kappa * cd2 * area))
     assert v == pytest.approx(v_t, rel=0.08)
 
 
@@ -86,14 +89,9 @@ def test_vortex_mode_descent_speed_is_that_of_a_round_canopy(descent_50s):
     # Parachute Recovery Systems Design Manual, Table 5-1: C_D0 0.75-0.80 on the nominal
     # area, projected diameter 0.67-0.70 of the nominal; shared/notes/canopy-data.md); the
     # descent over 40-50 s is then within sqrt(2 W / (rho C_D A_p)) for that range. Ours
-    # sits at the top of it (C_D 1.79 from the balance, for seeds 0-3) and is still falling:
-    # the wake is still forming (2.5 over 20-30 s, docs/model.md section 10)
-    sim, out = descent_50s
-    p = sim.params
-    late = out[:, 0] > 40.0
-    v = -out[late, 2].mean()
-    area = out[late, 3].mean()
-    weight = (p.cargo_mass + p.rod_mass) * p.gravity
+    # sits at the top of it (C_D 1.785 from the balance, for seeds 0-3) and is still
+    # falling: the wake is still forming (2.5 over 20-30 s, docs/model.md section 10)
+    p, v, area, weight = _late_descent(descent_50s)
     v_fast, v_slow = (math.sqrt(2 * weight / (p.air_density * cd * area)) for cd in (1.5, 1.8))
     assert v_slow <= v <= v_fast
 
