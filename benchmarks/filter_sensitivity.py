@@ -1,0 +1,66 @@
+"""Do the vortex coupling's filters set the result? Paper simulations 1 and 2 at the env's
+step with the relaxation time constants halved and doubled.
+
+Run:  python benchmarks/filter_sensitivity.py [--seconds 60 45] [--dt 0.1]
+
+The defaults are relaxation 0.5 and pressure_relaxation 0.05 per 0.1 s (time constants
+0.144 s and 1.95 s); halving a time constant tau makes the fraction per 0.1 s
+1 - exp(-0.1 s / (tau / 2)). Prints, over the last 20 s of each run: the peak |pitch| and
+the RMS pitch (deg), the descent speed (m/s) and the mean 3D C_D, or the failure. docs/model.md
+(section 10) quotes its output.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+
+import numpy as np
+
+from parachute_env import ParachuteError
+from parachute_env.simulator import Simulator
+
+DEFAULT = {"relaxation": 0.5, "pressure_relaxation": 0.05}
+
+
+def fraction(r, factor):
+    """The fraction per 0.1 s of a filter whose time constant is ``factor`` times r's."""
+    tau = -0.1 / math.log(1.0 - r)
+    return 1.0 - math.exp(-0.1 / (factor * tau))
+
+
+def run(sim_no, seconds, dt, options):
+    sim = Simulator.paper(sim_no, aero="vortex", aero_options=options)
+    n = round(seconds / dt)
+    t = dt * np.arange(1, n + 1)
+    pitch, vy, cd = np.empty(n), np.empty(n), np.empty(n)
+    for k in range(n):
+        try:
+            st = sim.step(dt)
+        except ParachuteError as exc:
+            return f"failed at {sim.time:.2f} s: {str(exc)[:60]}"
+        pitch[k], vy[k], cd[k] = np.degrees(st.pitch), st.canopy_velocity[1], st.drag_coefficient
+    late = t > seconds - 20.0
+    return (f"peak |pitch| {np.abs(pitch[late]).max():6.2f}  RMS pitch "
+            f"{np.sqrt(np.mean(pitch[late] ** 2)):6.2f} deg  descent {-vy[late].mean():6.3f} "
+            f"m/s  C_D {cd[late].mean():6.3f}")
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--seconds", type=float, nargs=2, default=[60.0, 45.0])
+    parser.add_argument("--dt", type=float, default=0.1)
+    args = parser.parse_args()
+    cases = [("default", {})]
+    for name in DEFAULT:
+        for factor, label in ((0.5, "halved"), (2.0, "doubled")):
+            cases.append((f"{name} tau {label}", {name: fraction(DEFAULT[name], factor)}))
+    cases.append(("no two-step mean", {"two_step_mean": False}))
+    for sim_no, seconds in zip((1, 2), args.seconds, strict=True):
+        for label, options in cases:
+            print(f"simulation {sim_no}, {label:28s}: {run(sim_no, seconds, args.dt, options)}",
+                  flush=True)
+
+
+if __name__ == "__main__":
+    main()
