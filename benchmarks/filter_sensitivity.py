@@ -15,10 +15,7 @@ from __future__ import annotations
 import argparse
 import math
 
-import numpy as np
-
-from parachute_env import ParachuteError
-from parachute_env.simulator import Simulator
+from step_size import run  # benchmarks/step_size.py, beside this script
 
 DEFAULT = {"relaxation": 0.5, "pressure_relaxation": 0.05}
 
@@ -27,23 +24,6 @@ def fraction(r, factor):
     """The fraction per 0.1 s of a filter whose time constant is ``factor`` times r's."""
     tau = -0.1 / math.log(1.0 - r)
     return 1.0 - math.exp(-0.1 / (factor * tau))
-
-
-def run(sim_no, seconds, dt, options):
-    sim = Simulator.paper(sim_no, aero="vortex", aero_options=options)
-    n = round(seconds / dt)
-    t = dt * np.arange(1, n + 1)
-    pitch, vy, cd = np.empty(n), np.empty(n), np.empty(n)
-    for k in range(n):
-        try:
-            st = sim.step(dt)
-        except ParachuteError as exc:
-            return f"failed at {sim.time:.2f} s: {str(exc)[:60]}"
-        pitch[k], vy[k], cd[k] = np.degrees(st.pitch), st.canopy_velocity[1], st.drag_coefficient
-    late = t > seconds - 20.0
-    return (f"peak |pitch| {np.abs(pitch[late]).max():6.2f}  RMS pitch "
-            f"{np.sqrt(np.mean(pitch[late] ** 2)):6.2f} deg  descent {-vy[late].mean():6.3f} "
-            f"m/s  C_D {cd[late].mean():6.3f}")
 
 
 def main():
@@ -58,8 +38,8 @@ def main():
     cases.append(("no two-step mean", {"two_step_mean": False}))
     for sim_no, seconds in zip((1, 2), args.seconds, strict=True):
         for label, options in cases:
-            print(f"simulation {sim_no}, {label:28s}: {run(sim_no, seconds, args.dt, options)}",
-                  flush=True)
+            print(f"simulation {sim_no}, {label:28s}: "
+                  f"{run(sim_no, args.dt, seconds, aero_options=options)}", flush=True)
 
 
 if __name__ == "__main__":

@@ -20,9 +20,9 @@ from parachute_env import ParachuteError
 from parachute_env.simulator import Simulator
 
 
-def run(sim_no, dt, seed, seconds, aero):
-    options = {"seed": seed} if aero == "vortex" else None
-    sim = Simulator.paper(sim_no, aero=aero, aero_options=options)
+def run(sim_no, dt, seconds, aero="vortex", aero_options=None):
+    """One run: the figures of its last 20 s as a line, or its failure."""
+    sim = Simulator.paper(sim_no, aero=aero, aero_options=aero_options)
     n = round(seconds / dt)
     t = dt * np.arange(1, n + 1)
     pitch, vy, cd = np.empty(n), np.empty(n), np.empty(n)
@@ -48,7 +48,8 @@ def main():
         for dt in args.steps:
             for seed in args.seeds:
                 start = time.perf_counter()
-                result = run(sim_no, dt, seed, seconds, args.aero)
+                options = {"seed": seed} if args.aero == "vortex" else None
+                result = run(sim_no, dt, seconds, args.aero, options)
                 print(f"simulation {sim_no}, dt {dt:6.4f} s, seed {seed}: {result}  "
                       f"[{time.perf_counter() - start:.0f} s]", flush=True)
 

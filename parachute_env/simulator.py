@@ -8,9 +8,11 @@ Each call of :meth:`Simulator.step` advances the system by ``dt`` seconds in thr
    linearly through the step at rates estimated for its midpoint, noisy loads frozen;
 2. the quasi-static rod shape (Eqs. 7, 29) from the new cord tensions, the rod weight and
    the pressure load, shape and tension solved together
-   (:func:`parachute_env.physics.kernels.hanging_half`); the remaining jump of the mass
-   distribution conserves the canopy's generalized momentum (the d(m)/dt term of
-   d(m V)/dt = F, with captured air at rest relative to the wind);
+   (:func:`parachute_env.physics.kernels.hanging_half`); then the corrector passes
+   (``SolverOptions.corrector_passes``, default 1): 1 and 2 again from the step's start with
+   the shape entries moving at the secant rate to the shape just solved. The remaining jump
+   of the mass distribution conserves the canopy's generalized momentum (the d(m)/dt term
+   of d(m V)/dt = F, with captured air at rest relative to the wind);
 3. the aerodynamic model, advanced with the new geometry and velocities.
 
 docs/model.md, section 7, explains why this makes the step second order in dt.

@@ -15,12 +15,18 @@ from parachute_env.params import ParachuteParams
 from parachute_env.simulator import Simulator
 
 
+def _kinematics(shape, velocity, pitch=0.0, previous=None, time=0.0):
+    """The canopy at O = 0 with this shape, velocity (m/s) and pitch (rad), in still air."""
+    return Kinematics(time=time, shape=shape,
+                      previous_shape=shape if previous is None else previous,
+                      position=np.zeros(2), velocity=np.asarray(velocity, dtype=float),
+                      pitch=pitch, pitch_rate=0.0, wind=np.zeros(2))
+
+
 def test_fixed_body_in_a_steady_stream_gets_the_standalone_solvers_loads():
     sim = Simulator.paper(1)
     shape = sim.canopy_shape
-    kin = Kinematics(time=0.0, shape=shape, previous_shape=shape, position=np.zeros(2),
-                     velocity=np.array([0.4, -3.0]), pitch=0.1, pitch_rate=0.0,
-                     wind=np.zeros(2))
+    kin = _kinematics(shape, (0.4, -3.0), pitch=0.1)
     # the coupling's filters off: its loads are then the flow's own, scaled to 3D
     aero = VortexAero(sim.params, relaxation=1.0, pressure_relaxation=1.0, two_step_mean=False,
                       seed=7)
@@ -243,9 +249,7 @@ def test_a_rod_that_crosses_itself_is_a_simulation_failure():
 
     sim = Simulator.paper(1)
     shape = sim.canopy_shape
-    kin = Kinematics(time=0.0, shape=shape, previous_shape=shape, position=np.zeros(2),
-                     velocity=np.array([0.0, -3.0]), pitch=0.0, pitch_rate=0.0,
-                     wind=np.zeros(2))
+    kin = _kinematics(shape, (0.0, -3.0))
     aero = VortexAero(sim.params)
     aero.reset(kin)
     # half 1 curls back under half 2 and crosses it near x = -5 m
@@ -253,9 +257,7 @@ def test_a_rod_that_crosses_itself_is_a_simulation_failure():
     u = np.linspace(0.0, 1.0, h2.shape[0])
     h1 = np.column_stack([-10.0 * u, -2.0 * np.sin(2.0 * np.pi * u)])
     crossed = CanopyShape(h1, h2, sim.params.rod_density)
-    bad = Kinematics(time=0.1, shape=crossed, previous_shape=shape, position=np.zeros(2),
-                     velocity=np.array([0.0, -3.0]), pitch=0.0, pitch_rate=0.0,
-                     wind=np.zeros(2))
+    bad = _kinematics(crossed, (0.0, -3.0), previous=shape, time=0.1)
     with pytest.raises(SimulationError, match="not a valid body"):
         aero.advance(0.1, bad)
 
