@@ -41,6 +41,7 @@ from .physics import kernels
 from .physics.canopy import CanopyShape, rotation
 from .physics.elastica import solve_cantilever
 from .records import field_slice
+from .threads import limit_blas_threads
 
 __all__ = ["SimState", "Simulator"]
 
@@ -139,20 +140,32 @@ class Simulator:
         Tolerances of the ODE and the shape iteration.
     aero_options : dict, optional
         Keyword arguments of the aerodynamic model's constructor.
+    coupling : str, optional
+        With ``aero="vortex"``: "unsteady" (the default: the flow in physical time around
+        the moving canopy) or "quasi_steady" (the paper's: the flow around each current
+        shape, held fixed, in its own time; :mod:`parachute_env.aero.quasi_steady`). Refused
+        with any other aerodynamic model.
     """
 
     def __init__(self, params: ParachuteParams, initial_state: InitialState | None = None,
                  aero: str | Aerodynamics = "lumped", options: SolverOptions | None = None,
-                 aero_options: dict | None = None):
+                 aero_options: dict | None = None, coupling: str | None = None):
         if not isinstance(params, ParachuteParams):
             raise InvalidParameterError("params", params, "must be a ParachuteParams")
+        limit_blas_threads()
         self.params = params
         self.initial_state = initial_state if initial_state is not None else InitialState()
         if not isinstance(self.initial_state, InitialState):
             raise InvalidParameterError("initial_state", initial_state,
                                         "must be an InitialState")
         self.options = options if options is not None else SolverOptions()
-        self.aero = make_aero(aero, params, **(aero_options or {}))
+        aero_options = dict(aero_options or {})
+        if coupling is not None:
+            if aero != "vortex":
+                raise InvalidParameterError("coupling", coupling,
+                                            f"applies to aero='vortex' only (aero={aero!r})")
+            aero_options["coupling"] = coupling
+        self.aero = make_aero(aero, params, **aero_options)
         p = params
         self._seg = p.half_length / (p.nodes_per_half - 1)
         self._weight = p.rod_density * p.gravity
@@ -163,14 +176,14 @@ class Simulator:
     @classmethod
     def paper(cls, simulation: int = 1, aero: str | Aerodynamics = "lumped",
               options: SolverOptions | None = None, aero_options: dict | None = None,
-              **overrides) -> Simulator:
+              coupling: str | None = None, **overrides) -> Simulator:
         """The paper's simulation 1 or 2 (Sec. V). Overrides may name ParachuteParams or
         InitialState fields (``pitch=0.1``, ``cargo_mass=800``, ...)."""
         state_kw = {k: v for k, v in overrides.items() if k in _STATE_FIELDS}
         param_kw = {k: v for k, v in overrides.items() if k not in _STATE_FIELDS}
         return cls(paper_params(simulation, **param_kw),
                    paper_initial_state(simulation, **state_kw), aero=aero, options=options,
-                   aero_options=aero_options)
+                   aero_options=aero_options, coupling=coupling)
 
     # ------------------------------------------------------------------ set-up
     def reset(self) -> SimState:

@@ -1,4 +1,5 @@
-"""Aerodynamic models behind one interface: lumped drag (Eq. 17) and the vortex method (Sec. IV).
+"""Aerodynamic models behind one interface: lumped drag (Eq. 17) and the vortex method (Sec. IV),
+coupled in physical time (``VortexAero``) or as the paper did (``QuasiSteadyVortexAero``).
 
 See :class:`parachute_env.aero.base.Aerodynamics`. ``make_aero(name, params)`` builds one.
 """
@@ -8,10 +9,11 @@ from __future__ import annotations
 from ..errors import InvalidParameterError
 from .base import Aerodynamics, AeroLoads, Kinematics
 from .lumped import LumpedDrag
-from .vortex import VortexAero
+from .quasi_steady import QuasiSteadyVortexAero
+from .vortex import COUPLINGS, VortexAero
 
-__all__ = ["AERO_MODELS", "AeroLoads", "Aerodynamics", "Kinematics", "LumpedDrag", "VortexAero",
-           "make_aero"]
+__all__ = ["AERO_MODELS", "COUPLINGS", "AeroLoads", "Aerodynamics", "Kinematics", "LumpedDrag",
+           "QuasiSteadyVortexAero", "VortexAero", "make_aero"]
 
 AERO_MODELS = {"lumped": LumpedDrag, "vortex": VortexAero}
 

@@ -44,10 +44,14 @@ from ..physics.canopy import CanopyShape, rotation
 from .base import Aerodynamics, AeroLoads, Kinematics
 from .lumped import stream_direction_body
 
-__all__ = ["RELAXATION_INTERVAL", "VortexAero"]
+__all__ = ["COUPLINGS", "RELAXATION_INTERVAL", "VortexAero"]
 
 #: the interval (s) over which ``VortexAero``'s relaxation fractions apply
 RELAXATION_INTERVAL = 0.1
+#: how the flow is coupled to the mechanics: "unsteady" (this module: the flow in physical
+#: time around the moving canopy, the default) or "quasi_steady" (the paper's: the flow
+#: around each current shape held fixed, in its own time; :mod:`parachute_env.aero.quasi_steady`)
+COUPLINGS = ("unsteady", "quasi_steady")
 
 
 @contextmanager
@@ -125,6 +129,10 @@ class VortexAero(Aerodynamics):
         ceil(dt / flow_dt) flow steps. With several flow steps per 0.1 s the flow is
         multi-rate (``FlowConfig.slow_interval``, default 0.1 s / flow_dt): the
         vortex-vortex sum is evaluated every 0.1 s, the rest every flow step.
+    coupling : str
+        "unsteady" (default: this class) or "quasi_steady": ``VortexAero(...,
+        coupling="quasi_steady")`` builds the paper's coupling instead,
+        :class:`parachute_env.aero.quasi_steady.QuasiSteadyVortexAero` (its own arguments).
     min_speed : float
         The coefficients use a dynamic pressure of at least rho_A min_speed^2 / 2 (min_speed
         in m/s, default 0.05), so that they stay finite when the canopy starts from rest.
@@ -136,17 +144,29 @@ class VortexAero(Aerodynamics):
     """
 
     name = "vortex"
+    coupling = "unsteady"
     smooth = False
     # the air's inertia is the flow's added-mass tensor (AeroLoads.added_mass), which holds
     # the air in the cup: the mechanics adds no entrained air of its own
     entrained_air = False
+
+    def __new__(cls, *args, coupling: str = "unsteady", **kwargs):
+        # VortexAero(..., coupling="quasi_steady") is the paper's coupling, its own class
+        if coupling not in COUPLINGS:
+            raise InvalidParameterError("coupling", coupling, f"must be one of {COUPLINGS}")
+        if cls is VortexAero and coupling == "quasi_steady":
+            from .quasi_steady import QuasiSteadyVortexAero
+
+            cls = QuasiSteadyVortexAero
+        return super().__new__(cls)
 
     def __init__(self, params: ParachuteParams, fidelity: str = "fast", rng=None, seed: int = 0,
                  relaxation: float = 0.5, pressure_relaxation: float = 0.05,
                  flow_step: float = 0.02, flow_interval: float = 0.3,
                  flow_substeps: int | None = None,
                  flow_dt: float | None = None, min_speed: float = 0.05,
-                 acceleration_pressure: bool = True, two_step_mean: bool = True, **config):
+                 acceleration_pressure: bool = True, two_step_mean: bool = True,
+                 coupling: str = "unsteady", **config):
         if not isinstance(params, ParachuteParams):
             raise InvalidParameterError("params", params, "must be a ParachuteParams")
         self.params = params
@@ -327,6 +347,25 @@ class VortexAero(Aerodynamics):
                          normal_load=(r[3:3 + n].copy(), r[3 + n:].copy()), added_mass=added,
                          extras=extras)
 
+    # ------------------------------------------------------------------ outputs
+    def vortices(self, state) -> np.ndarray:
+        """The free vortices (N, 3) at the simulator's ``state`` (a SimState): x, y relative
+        to O in the inertial axes (m) and circulation (m^2/s)."""
+        return self.flow.vortices
+
+    def _panel_arc_length(self) -> np.ndarray:
+        """The flow's panel midpoints' arc length from end 2, over the rod's length."""
+        seg = np.hypot(*np.diff(self.flow.nodes, axis=0).T)
+        return (np.concatenate([[0.0], np.cumsum(seg)[:-1]]) + 0.5 * seg) / seg.sum()
+
+    def pressure_profile(self, state):
+        """(arc length from end 2, m; the flow's 2D pressure jump, Pa) on its panels at the
+        simulator's ``state`` (a SimState), or None before the first flow step."""
+        if self.last_flow_loads is None:
+            return None
+        return self._panel_arc_length() * self.flow.length, \
+            self.last_flow_loads.pressure_jump.copy()
+
     @staticmethod
     def _stream_axes(kin):
         """Unit vectors along the free stream and at +90 deg from it (inertial axes)."""
@@ -346,9 +385,7 @@ class VortexAero(Aerodynamics):
         """Eq. (29): the pressure jump on the flow's panels (already scaled to 3D) as the
         rod's load per node of each half, positive along that half's left normal as
         traversed from O (the flow's body runs from end 2 to end 1)."""
-        nodes = self.flow.nodes
-        seg = np.hypot(*np.diff(nodes, axis=0).T)
-        s_mid = (np.concatenate([[0.0], np.cumsum(seg)[:-1]]) + 0.5 * seg) / seg.sum()
+        s_mid = self._panel_arc_length()
         return np.interp(self._f1, s_mid, dp), -np.interp(self._f2, s_mid, dp)
 
     def _filter(self, new, dt):

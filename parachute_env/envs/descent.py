@@ -9,6 +9,7 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
+from ..aero import COUPLINGS
 from ..errors import InvalidParameterError, SimulationError
 from ..flow import FIDELITIES
 from ..params import check_nonnegative, check_positive
@@ -134,7 +135,7 @@ class ParachuteDescentEnv(gym.Env):
     ## Arguments
 
     ``gymnasium.make("ParachuteDescent-v0", scenario="paper1", aero="vortex",
-    fidelity="fast", control_dt=0.1, episode_seconds=30.0, reward_weights=None,
+    fidelity="fast", coupling="unsteady", control_dt=0.1, episode_seconds=30.0, reward_weights=None,
     actuator_stroke=0.1, actuator_rate=1.0, cord_strain_limit=10.0, failure_penalty=10.0,
     inversion_limit=0.05, render_mode=None)``
 
@@ -148,6 +149,14 @@ class ParachuteDescentEnv(gym.Env):
       Re_eff = 60), with a flow step per 0.02 rod lengths travelled; "edges" (the inviscid
       edge shedding) and "viscous" (the air's own viscosity) run but are not validated in
       the coupling.
+    - ``coupling``: vortex mode only. "unsteady" (default): the flow in physical time
+      around the moving canopy, whose air inertia (the flow's added mass) the mechanics
+      carries; "quasi_steady": the paper's own coupling (Secs. IV-V), the flow around each
+      current shape held fixed in a steady stream along the relative wind, 100 flow steps
+      per 0.1 s in its own time, with the paper's entrained air rho_A V(t)
+      (:mod:`parachute_env.aero.quasi_steady`; docs/model.md section 12). It costs about
+      100 flow steps per control step. With ``aero="lumped"`` only "unsteady" (the
+      default, which there means nothing) is accepted.
     - ``inversion_limit``: the rim's height above the apex, as a fraction of the half rod,
       that counts as an inverted canopy (default 0.05).
     - ``inversion_seconds``: how long (s) the rim must stay above that limit for the
@@ -157,13 +166,14 @@ class ParachuteDescentEnv(gym.Env):
 
     ## Version History
 
-    - v0: first version; vortex aerodynamics by default, lumped as an option.
+    - v0: first version; vortex aerodynamics by default, lumped as an option; the
+      paper's quasi-steady coupling as an option (``coupling``).
     """
 
     metadata: ClassVar[dict] = {"render_modes": ["rgb_array", "human"], "render_fps": 10}
 
     def __init__(self, scenario: str = "paper1", aero: str = "vortex", fidelity: str = "fast",
-                 control_dt: float = 0.1, episode_seconds: float = 30.0,
+                 coupling: str = "unsteady", control_dt: float = 0.1, episode_seconds: float = 30.0,
                  reward_weights: dict | None = None, actuator_stroke: float = 0.1,
                  actuator_rate: float = 1.0, cord_strain_limit: float = 10.0,
                  failure_penalty: float = 10.0, inversion_limit: float = 0.05,
@@ -174,10 +184,16 @@ class ParachuteDescentEnv(gym.Env):
             raise InvalidParameterError("aero", aero, "must be 'lumped' or 'vortex'")
         if fidelity not in FIDELITIES:
             raise InvalidParameterError("fidelity", fidelity, f"must be one of {FIDELITIES}")
+        if coupling not in COUPLINGS:
+            raise InvalidParameterError("coupling", coupling, f"must be one of {COUPLINGS}")
+        if coupling == "quasi_steady" and aero != "vortex":
+            raise InvalidParameterError("coupling", coupling,
+                                        f"needs aero='vortex' (aero={aero!r})")
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise InvalidParameterError("render_mode", render_mode,
                                         f"must be one of {self.metadata['render_modes']}")
         self.scenario, self.aero, self.fidelity = scenario, aero, fidelity
+        self.coupling = coupling
         self.control_dt = check_positive("control_dt", control_dt)
         self.episode_seconds = check_positive("episode_seconds", episode_seconds)
         self.max_steps = max(1, round(self.episode_seconds / self.control_dt))
@@ -218,7 +234,7 @@ class ParachuteDescentEnv(gym.Env):
         aero_options = None
         if self.aero == "vortex":
             # the vortex method's random walk draws from a Generator seeded by np_random
-            aero_options = {"fidelity": self.fidelity,
+            aero_options = {"fidelity": self.fidelity, "coupling": self.coupling,
                             "rng": np.random.default_rng(self.np_random.integers(2**63))}
         self.sim = Simulator(params, state, aero=self.aero, aero_options=aero_options)
         self.actuator = RiserActuator(params.cord_rest_length, self.actuator_stroke,
@@ -285,8 +301,9 @@ class ParachuteDescentEnv(gym.Env):
 
     # ------------------------------------------------------------------ pieces
     def _vortices(self):
-        flow = getattr(self.sim.aero, "flow", None)
-        return None if flow is None else flow.vortices
+        aero = self.sim.aero
+        return aero.vortices(self.sim.state) if getattr(aero, "flow", None) is not None \
+            else None
 
     def _physical_failure(self, state: SimState) -> str | None:
         strain = state.cord_lengths / state.rest_lengths - 1.0

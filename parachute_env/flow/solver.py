@@ -56,6 +56,7 @@ import numpy as np
 from ..errors import InvalidParameterError, SimulationError
 from ..params import check_positive, check_vector
 from ..physics.kernels import projected_width
+from ..threads import limit_blas_threads
 from . import advection, kernels, wall
 from .body import check_polyline, cosine_fractions, panel_geometry, resample
 from .config import FlowConfig
@@ -96,6 +97,7 @@ class VortexFlow:
     """
 
     def __init__(self, body_xy, config: FlowConfig | None = None, rng=None):
+        limit_blas_threads()
         self.config = config if config is not None else FlowConfig()
         if not isinstance(self.config, FlowConfig):
             raise InvalidParameterError("config", config, "must be a FlowConfig")

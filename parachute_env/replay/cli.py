@@ -1,14 +1,15 @@
 """``parachute-replay``: the paper's simulations with and without FSI, written to a folder.
 
     parachute-replay [--scenario paper1|paper2|all] [--seconds 10] [--fidelity fast|paper]
-                     [--out DIR] [--actions FILE]
+                     [--coupling quasi_steady|unsteady|both] [--out DIR] [--actions FILE]
 
-For each scenario it runs ``ParachuteDescent-v0`` open loop twice, in vortex mode (the
-fluid-structure interaction) and in lumped mode (the paper's comparison run without it,
-C_D = 1.5), with the cords at their rest length or the commands of ``--actions`` (CSV with
-columns t, a1, a2, held from each time to the next), and writes the figures of
-:mod:`parachute_env.replay.figures`, ``paperN_timeseries.csv``,
-``paperN_nofsi_timeseries.csv`` and ``paperN_summary.json``.
+For each scenario it runs ``ParachuteDescent-v0`` open loop in vortex mode (the
+fluid-structure interaction) with each coupling asked for (default both: the paper's
+``quasi_steady`` and our ``unsteady``), and once in lumped mode (the paper's comparison run
+without FSI, C_D = 1.5), with the cords at their rest length or the commands of
+``--actions`` (CSV with columns t, a1, a2, held from each time to the next). Into
+``DIR/<coupling>/`` it writes the figures of :mod:`parachute_env.replay.figures`,
+``paperN_timeseries.csv``, ``paperN_nofsi_timeseries.csv`` and ``paperN_summary.json``.
 """
 
 from __future__ import annotations
@@ -61,29 +62,32 @@ def _write_csv(path, series):
 
 
 def replay(scenario, seconds=10.0, fidelity="paper", out="replay", actions=None,
-           control_dt=0.1, progress=True) -> dict:
-    """Run one scenario with and without FSI and write its files into ``out``. Returns
-    {"files": [...], "summary": {...}, "runtime_s": float}."""
+           control_dt=0.1, progress=True, coupling="unsteady", nofsi=None) -> dict:
+    """Run one scenario with FSI (the flow coupled ``coupling``) and without, and write its
+    files into ``out``. ``nofsi``: a lumped run to reuse (from an earlier call). Returns
+    {"files": [...], "summary": {...}, "runtime_s": float, "nofsi": Run}."""
     require_matplotlib()  # before the runs, not after them
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     acts = None if actions is None else load_actions(actions)
     n = round(seconds / control_dt)
     t0 = time.perf_counter()
-    bar = _Progress(n, f"{scenario} with FSI") if progress else None
+    bar = _Progress(n, f"{scenario} {coupling}") if progress else None
     run = run_scenario(scenario, seconds, aero="vortex", fidelity=fidelity,
                        control_dt=control_dt, actions=acts, snapshot_times=SNAPSHOT_TIMES,
-                       progress=bar, label="with FSI")
+                       progress=bar, label="with FSI", coupling=coupling)
     runtime = time.perf_counter() - t0
-    bar = _Progress(n, f"{scenario} without FSI") if progress else None
-    nofsi = run_scenario(scenario, seconds, aero="lumped", control_dt=control_dt,
-                         actions=acts, snapshot_times=SNAPSHOT_TIMES, progress=bar,
-                         label="without FSI")
+    if nofsi is None:
+        bar = _Progress(n, f"{scenario} without FSI") if progress else None
+        nofsi = run_scenario(scenario, seconds, aero="lumped", control_dt=control_dt,
+                             actions=acts, snapshot_times=SNAPSHOT_TIMES, progress=bar,
+                             label="without FSI")
     files = make_figures(scenario, run, nofsi, out, seconds)
     _write_csv(out / f"{scenario}_timeseries.csv", run.series)
     _write_csv(out / f"{scenario}_nofsi_timeseries.csv", nofsi.series)
     summary = {"scenario": scenario, "seconds": seconds, "fidelity": fidelity,
-               "control_dt": control_dt, "actions": None if actions is None else str(actions),
+               "coupling": coupling, "control_dt": control_dt,
+               "actions": None if actions is None else str(actions),
                "runtime_with_fsi_s": runtime,
                "with_fsi": summarize(run.series, run.failure),
                "without_fsi": summarize(nofsi.series, nofsi.failure)}
@@ -98,7 +102,7 @@ def replay(scenario, seconds=10.0, fidelity="paper", out="replay", actions=None,
         json.dump(summary, fh, indent=2)
     files += [f"{scenario}_timeseries.csv", f"{scenario}_nofsi_timeseries.csv",
               f"{scenario}_summary.json"]
-    return {"files": files, "summary": summary, "runtime_s": runtime}
+    return {"files": files, "summary": summary, "runtime_s": runtime, "nofsi": nofsi}
 
 
 def main(argv=None) -> int:
@@ -107,6 +111,9 @@ def main(argv=None) -> int:
     parser.add_argument("--scenario", choices=("paper1", "paper2", "all"), default="all")
     parser.add_argument("--seconds", type=float, default=10.0, help="simulated time, s")
     parser.add_argument("--fidelity", choices=("fast", "paper"), default="paper")
+    parser.add_argument("--coupling", choices=("quasi_steady", "unsteady", "both"),
+                        default="both", help="the flow's coupling (default: both, each in "
+                        "its own subfolder of --out)")
     parser.add_argument("--out", default="replay", help="output folder")
     parser.add_argument("--actions", default=None,
                         help="CSV with columns t, a1, a2 (commands in [-1, 1])")
@@ -115,13 +122,18 @@ def main(argv=None) -> int:
     if not args.seconds > 0:
         parser.error("--seconds must be > 0")
     scenarios = ("paper1", "paper2") if args.scenario == "all" else (args.scenario,)
+    couplings = ("quasi_steady", "unsteady") if args.coupling == "both" else (args.coupling,)
     for sc in scenarios:
-        try:
-            res = replay(sc, args.seconds, args.fidelity, args.out, args.actions,
-                         progress=not args.quiet)
-        except ParachuteError as exc:
-            parser.exit(2, f"parachute-replay: error: {exc}\n")
-        s = res["summary"]["with_fsi"]
-        print(f"{sc}: {len(res['files'])} files in {args.out}; with FSI {res['runtime_s']:.1f} s"
-              f" of compute; failure: {s['failure']}")
+        nofsi = None
+        for coupling in couplings:
+            folder = Path(args.out) / coupling
+            try:
+                res = replay(sc, args.seconds, args.fidelity, folder, args.actions,
+                             progress=not args.quiet, coupling=coupling, nofsi=nofsi)
+            except ParachuteError as exc:
+                parser.exit(2, f"parachute-replay: error: {exc}\n")
+            nofsi = res["nofsi"]
+            s = res["summary"]["with_fsi"]
+            print(f"{sc} ({coupling}): {len(res['files'])} files in {folder}; with FSI "
+                  f"{res['runtime_s']:.1f} s of compute; failure: {s['failure']}")
     return 0

@@ -18,12 +18,15 @@ from ..errors import InvalidParameterError
 
 __all__ = ["COLUMNS", "Run", "load_actions", "run_scenario"]
 
-#: time-series columns, in the CSV's order (SI units: s, m, m/s, rad, rad/s, N, m^2)
+#: time-series columns, in the CSV's order (SI units: s, m, m/s, rad, rad/s, N, m^2);
+#: ``drag_coefficient_iteration_std``: the quasi-steady coupling's standard deviation of the
+#: 3D C_D over the last 50 flow iterations of the step (NaN in the other couplings)
 COLUMNS = (
     "t", "drag_coefficient", "drag_coefficient_2d", "lift_coefficient", "pitch", "pitch_rate",
     "swing", "swing_rate", "horizontal_velocity", "vertical_velocity", "canopy_x", "canopy_y",
     "cargo_x", "cargo_y", "cargo_vx", "cargo_vy", "tension_1", "tension_2", "rest_length_1",
     "rest_length_2", "action_1", "action_2", "projected_area", "volume", "n_vortices",
+    "drag_coefficient_iteration_std",
 )
 
 
@@ -73,8 +76,9 @@ def _action_at(t, times, actions):
 
 def run_scenario(scenario: str, seconds: float, aero: str = "vortex", fidelity: str = "paper",
                  control_dt: float = 0.1, actions=None, snapshot_times=(), seed: int = 0,
-                 progress=None, label: str | None = None) -> Run:
-    """Run ``scenario`` ("paper1" or "paper2") open loop for ``seconds`` s.
+                 progress=None, label: str | None = None, coupling: str = "unsteady") -> Run:
+    """Run ``scenario`` ("paper1" or "paper2") open loop for ``seconds`` s, in vortex mode
+    with the flow coupled ``coupling`` ("unsteady" or the paper's "quasi_steady").
 
     ``actions`` is None (cords at their rest length, as in the paper) or (t, a) from
     :func:`load_actions`, held from each time to the next. ``snapshot_times`` (s) are
@@ -82,7 +86,8 @@ def run_scenario(scenario: str, seconds: float, aero: str = "vortex", fidelity: 
     ``progress`` is called with the number of steps done after every step.
     """
     env = ParachuteDescentEnv(scenario=scenario, aero=aero, fidelity=fidelity,
-                              control_dt=control_dt, episode_seconds=seconds)
+                              coupling=coupling, control_dt=control_dt,
+                              episode_seconds=seconds)
     run = Run(label=label or f"{scenario} ({aero})")
     times, commands = (None, None) if actions is None else actions
     env.reset(seed=seed)
@@ -127,6 +132,7 @@ def _record(env, rows, action, run, pending):
         "action_1": float(action[0]), "action_2": float(action[1]),
         "projected_area": st.projected_area, "volume": st.volume,
         "n_vortices": int(st.aero.get("n_vortices", 0)),
+        "drag_coefficient_iteration_std": st.aero.get("drag_coefficient_std", math.nan),
     })
     dt = env.unwrapped.control_dt
     while pending and pending[0] < st.time + 0.5 * dt:
@@ -139,16 +145,10 @@ def _snapshot(env) -> dict:
     st = sim.state
     o = st.canopy_position
     aero = sim.aero
-    flow = getattr(aero, "flow", None)
-    pressure = None
-    loads = getattr(aero, "last_flow_loads", None)
-    if loads is not None:
-        nodes = flow.nodes
-        seg = np.hypot(*np.diff(nodes, axis=0).T)
-        s = np.concatenate([[0.0], np.cumsum(seg)[:-1]]) + 0.5 * seg
-        pressure = (s, loads.pressure_jump.copy())
+    vortex_mode = getattr(aero, "flow", None) is not None
     shape = st.shape - o
     return {"time": st.time, "shape": shape, "body_shape": sim.canopy_shape.whole.copy(),
             "cargo": st.cargo_position - o, "pitch": st.pitch,
-            "vortices": None if flow is None else flow.vortices,
-            "pressure": pressure, "drag_coefficient": st.drag_coefficient}
+            "vortices": aero.vortices(st) if vortex_mode else None,
+            "pressure": aero.pressure_profile(st) if vortex_mode else None,
+            "drag_coefficient": st.drag_coefficient}

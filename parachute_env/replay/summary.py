@@ -71,6 +71,12 @@ def summarize(series: dict, failure=None) -> dict:
     w = _window(t, cd, 2.0, 10.0)
     out["drag_coefficient_noise"] = _num(np.std(np.diff(w, 2)) / math.sqrt(6.0)) \
         if w.size > 3 else None
+    # the quasi-steady coupling's noise as the paper measured it: the standard deviation of
+    # C_D over the last 50 flow iterations of each step, averaged over t in (2, 10] s
+    it = _window(t, series.get("drag_coefficient_iteration_std", np.full(t.size, np.nan)),
+                 2.0, 10.0)
+    out["drag_coefficient_iteration_std"] = _num(np.nanmean(it)) \
+        if it.size and np.any(np.isfinite(it)) else None
     # the peak of C_D after the start-up (t > 1 s: below it the dynamic pressure is tiny)
     late = t > 1.0
     if np.any(late):

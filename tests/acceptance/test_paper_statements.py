@@ -3,8 +3,12 @@ of its results in Sec. V. The paper publishes no data, only statements and figur
 statements we reproduce are tests, those we do not are strict expected failures that
 document the disagreement (docs/paper-comparison.md explains each) and will flag a change.
 
-The runs use the fast fidelity: it agrees with the paper fidelity to within 10 % in C_D over
-30 s (tests/integration/test_vortex_coupling.py, slow).
+Each statement runs against the paper's own coupling (``coupling="quasi_steady"``: the flow
+around each current shape held fixed, in its own time) and against ours (``"unsteady"``: the
+flow in physical time, with its added mass), each with its own expected outcome.
+
+The runs use the fast fidelity: in the unsteady coupling it agrees with the paper fidelity
+to within 10 % in C_D over 30 s (tests/integration/test_vortex_coupling.py, slow).
 """
 
 import numpy as np
@@ -14,12 +18,31 @@ from parachute_env.replay.figures import SNAPSHOT_TIMES
 from parachute_env.replay.run import run_scenario
 from parachute_env.replay.summary import summarize
 
+QS, US = "quasi_steady", "unsteady"
+_RUNS = {}
 
-@pytest.fixture(scope="module")
-def sim1():
-    fsi = run_scenario("paper1", 10.0, aero="vortex", fidelity="fast",
-                       snapshot_times=SNAPSHOT_TIMES)
-    nofsi = run_scenario("paper1", 10.0, aero="lumped", snapshot_times=SNAPSHOT_TIMES)
+
+def couplings(quasi_steady=None, unsteady=None):
+    """Parametrize a statement over both couplings; a reason given makes that coupling's
+    case a strict expected failure (a disagreement, documented)."""
+    def case(name, reason):
+        marks = () if reason is None else pytest.mark.xfail(strict=True, reason=reason)
+        return pytest.param(name, marks=marks, id=name)
+
+    return pytest.mark.parametrize("coupling", [case(QS, quasi_steady), case(US, unsteady)])
+
+
+@pytest.fixture
+def sim1(coupling):
+    """(with FSI, without FSI, their summaries) for simulation 1 over 10 s, run once per
+    coupling (the run without FSI once)."""
+    if "nofsi" not in _RUNS:
+        _RUNS["nofsi"] = run_scenario("paper1", 10.0, aero="lumped",
+                                      snapshot_times=SNAPSHOT_TIMES)
+    if coupling not in _RUNS:
+        _RUNS[coupling] = run_scenario("paper1", 10.0, aero="vortex", fidelity="fast",
+                                       snapshot_times=SNAPSHOT_TIMES, coupling=coupling)
+    fsi, nofsi = _RUNS[coupling], _RUNS["nofsi"]
     return fsi, nofsi, summarize(fsi.series), summarize(nofsi.series)
 
 
@@ -28,17 +51,17 @@ def rim_depth(snap):
     return -0.5 * (body[0, 1] + body[-1, 1])
 
 
+@couplings()
 def test_smoke_replay_runs_complete(sim1):
     # a smoke test: the paper states nothing that this checks
     fsi, nofsi, *_ = sim1
     assert fsi.failure is None and nofsi.failure is None
 
 
-@pytest.mark.xfail(strict=True, reason="disagreement: our C_D noise about its trend is "
-                   "0.35-0.5, 4-5 times the paper's 0.1, which is the standard deviation over "
-                   "50 flow iterations at a fixed shape in the paper's quasi-steady coupling; "
-                   "ours is the step-to-step noise of the physical-time coupling, whose loads "
-                   "change at each flow step (docs/paper-comparison.md)")
+@couplings(unsteady="disagreement: the unsteady coupling's C_D noise about its trend is "
+           "0.35-0.5, 4-5 times the paper's 0.1: its loads change at each flow step, where the "
+           "paper's are means over 100 flow iterations at a fixed shape "
+           "(docs/paper-comparison.md)")
 def test_cd_is_noisy_at_the_size_the_paper_shows(sim1):
     # "noisy because of the statistical nature of the vortex method"; "this averaged
     # standard deviation to be of the order of 0.1" (Sec. V): within a factor of two
@@ -46,10 +69,13 @@ def test_cd_is_noisy_at_the_size_the_paper_shows(sim1):
     assert 0.05 < noise < 0.2
 
 
-@pytest.mark.xfail(strict=True, reason="disagreement: in our start from rest the 3D C_D is "
-                   "largest in the first second (about 100 at 0.1 m/s, the young wake of a "
-                   "flow in physical time; the force itself is tiny) and falls from there; "
-                   "the paper's rises to a peak near 5 s (docs/paper-comparison.md)")
+@couplings(quasi_steady="disagreement: in the paper's coupling our C_D starts at the developed "
+           "flow's 1.1-1.3 and wanders within 1.0-1.6 with the pitch; it has no start-up "
+           "from a low value (docs/paper-comparison.md)",
+           unsteady="disagreement: in the unsteady coupling's start from rest the 3D C_D is "
+           "largest in the first second (about 70 at 0.1 m/s, the young wake of a flow in "
+           "physical time; the force itself is tiny) and falls from there "
+           "(docs/paper-comparison.md)")
 def test_cd_rises_peaks_and_falls(sim1):
     s = sim1[2]
     t_peak = s["drag_coefficient_peak_time"]
@@ -60,6 +86,7 @@ def test_cd_rises_peaks_and_falls(sim1):
     assert cd[np.argmin(np.abs(t - 8.0))] < 0.5 * s["drag_coefficient_peak"]
 
 
+@couplings()
 def test_smoke_shape_differs_with_and_without_fsi(sim1):
     # a smoke test: Fig. 11 (5.1 s) shows the two shapes apart but gives no number; the rim
     # depths differ by more than 10 %
@@ -68,6 +95,7 @@ def test_smoke_shape_differs_with_and_without_fsi(sim1):
     assert abs(a - b) > 0.1 * b
 
 
+@couplings()
 def test_smoke_vertical_velocity_increases_from_rest(sim1):
     # a smoke test of the paper's "initially this velocity increases because u_p = 0"; the
     # quantitative check is the start's acceleration against Newton's law with the air's
@@ -76,22 +104,28 @@ def test_smoke_vertical_velocity_increases_from_rest(sim1):
     assert 0.0 > v["2"] > v["5"] > v["8"]
 
 
-@pytest.mark.xfail(strict=True, reason="disagreement: C_D near 4 s is about 5 in our start "
-                   "from rest (docs/paper-comparison.md)")
+@couplings(unsteady="disagreement: C_D near 4 s is about 6 in the unsteady coupling's "
+           "start from rest (docs/paper-comparison.md)")
 def test_cd_is_about_1_to_1_2_near_4_s(sim1):
     t = sim1[0].series["t"]
     cd = sim1[0].series["drag_coefficient"]
     assert 0.9 < cd[np.argmin(np.abs(t - 4.0))] < 1.3
 
 
-@pytest.mark.xfail(strict=True, reason="disagreement: our C_D peaks near 1 s "
-                   "(docs/paper-comparison.md)")
+@couplings(quasi_steady="disagreement: C_D's largest value over 1-10 s falls at 2.8 s, and "
+           "is one of several of similar size (docs/paper-comparison.md)",
+           unsteady="disagreement: the unsteady coupling's C_D peaks near 1 s "
+           "(docs/paper-comparison.md)")
 def test_cd_peaks_near_5_s(sim1):
     assert 4.5 < sim1[2]["drag_coefficient_peak_time"] < 5.5
 
 
-@pytest.mark.xfail(strict=True, reason="disagreement: with FSI our vertical velocity has no "
-                   "plateau near 5 s (docs/paper-comparison.md)")
+@couplings(quasi_steady="disagreement: without the flow's added mass the canopy reaches 2.4 "
+           "m/s within 2 s; from there the descent swings with the cargo's bungee (2.95, "
+           "2.76, 3.26 m/s at 4, 5, 6 s), so it is not flat near 5 s "
+           "(docs/paper-comparison.md)",
+           unsteady="disagreement: with FSI the unsteady coupling's vertical velocity has no "
+           "plateau near 5 s (docs/paper-comparison.md)")
 def test_vertical_velocity_flattens_near_5_s(sim1):
     t = sim1[0].series["t"]
     v = sim1[0].series["vertical_velocity"]
@@ -99,3 +133,15 @@ def test_vertical_velocity_flattens_near_5_s(sim1):
     near5 = (t > 4.5) & (t < 5.5)
     early = (t > 3.0) & (t < 4.0)
     assert np.abs(slope[near5]).mean() < 0.3 * np.abs(slope[early]).mean()
+
+
+@pytest.mark.parametrize("coupling", [pytest.param(QS, id=QS, marks=pytest.mark.xfail(
+    strict=True, reason="disagreement: the standard deviation of C_D over the last 50 flow "
+    "iterations is about 0.6 at the fast fidelity (2000 vortices, the paper: 6000), and our "
+    "viscous method's loads vary from flow step to flow step more than KDP12's "
+    "(docs/paper-comparison.md)"))])
+def test_cd_iteration_noise_is_the_papers_0_1(sim1):
+    # "taking into account the last 50 iterations at each time step ... this averaged
+    # standard deviation to be of the order of 0.1" (Sec. V): the same measure, within a
+    # factor of two; only the paper's coupling has it
+    assert 0.05 < sim1[2]["drag_coefficient_iteration_std"] < 0.2

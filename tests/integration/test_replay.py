@@ -31,17 +31,38 @@ def short_run(tmp_path_factory):
     return out
 
 
-def test_cli_writes_every_file(short_run):
-    for scenario in ("paper1", "paper2"):
-        for name in expected_files(scenario):
-            path = short_run / name
-            assert path.is_file() and path.stat().st_size > 0, name
+def test_cli_writes_every_file_of_both_couplings(short_run):
+    # the default --coupling both: a folder per coupling, each with every file
+    for coupling in ("quasi_steady", "unsteady"):
+        for scenario in ("paper1", "paper2"):
+            for name in expected_files(scenario):
+                path = short_run / coupling / name
+                assert path.is_file() and path.stat().st_size > 0, (coupling, name)
+        summary = json.loads((short_run / coupling / "paper1_summary.json").read_text())
+        assert summary["coupling"] == coupling
+    # the run without FSI is the same in both folders
+    a = (short_run / "quasi_steady" / "paper1_nofsi_timeseries.csv").read_bytes()
+    assert a == (short_run / "unsteady" / "paper1_nofsi_timeseries.csv").read_bytes()
+
+
+def test_quasi_steady_replay_reports_the_papers_noise_measure(short_run):
+    # the standard deviation of C_D over the last 50 flow iterations of each step: finite in
+    # the paper's coupling, absent (NaN) in ours
+    qs = read_csv(short_run / "quasi_steady" / "paper1_timeseries.csv")
+    assert np.all(np.isfinite(qs["drag_coefficient_iteration_std"][1:]))
+    assert np.all(qs["drag_coefficient_iteration_std"][1:] > 0.0)
+    us = read_csv(short_run / "unsteady" / "paper1_timeseries.csv")
+    assert np.all(np.isnan(us["drag_coefficient_iteration_std"]))
+    summary = json.loads((short_run / "quasi_steady" / "paper1_summary.json").read_text())
+    assert summary["with_fsi"]["drag_coefficient_iteration_std"] == pytest.approx(
+        np.nanmean(qs["drag_coefficient_iteration_std"][(qs["t"] > 2.0 + 1e-9)]), rel=1e-12)
 
 
 def test_csv_columns_agree_with_the_summary(short_run):
-    series = read_csv(short_run / "paper1_timeseries.csv")
+    series = read_csv(short_run / "unsteady" / "paper1_timeseries.csv")
     assert tuple(series) == COLUMNS
-    summary = json.loads((short_run / "paper1_summary.json").read_text())["with_fsi"]
+    summary = json.loads((short_run / "unsteady" / "paper1_summary.json").read_text())
+    summary = summary["with_fsi"]
     t = series["t"]
     assert t[0] == 0.0 and t[-1] == pytest.approx(2.5)
     first = summary["windows"][0]
@@ -57,7 +78,7 @@ def test_csv_columns_agree_with_the_summary(short_run):
     assert summary["drag_coefficient_peak"] == pytest.approx(
         series["drag_coefficient"][late].max())
     # the comparison run without FSI has the paper's constant C_D
-    nofsi = read_csv(short_run / "paper1_nofsi_timeseries.csv")
+    nofsi = read_csv(short_run / "unsteady" / "paper1_nofsi_timeseries.csv")
     np.testing.assert_allclose(nofsi["drag_coefficient"], 1.5)
 
 
@@ -66,9 +87,9 @@ def test_recorded_actions_drive_the_rest_lengths(tmp_path):
     actions.write_text("t,a1,a2\n0.0,1.0,-1.0\n1.5,0.0,0.0\n")
     out = tmp_path / "out"
     main(["--scenario", "paper1", "--seconds", "2.0", "--fidelity", "fast", "--out",
-          str(out), "--actions", str(actions), "--quiet"])
+          str(out), "--actions", str(actions), "--quiet", "--coupling", "unsteady"])
     for name in ("paper1_timeseries.csv", "paper1_nofsi_timeseries.csv"):
-        s = read_csv(out / name)
+        s = read_csv(out / "unsteady" / name)
         t = s["t"]
         # stroke 10 % of h0 = 40 m, rate 1 m/s: +-1 m after 1 s, back toward 40 m after 1.5 s
         i1 = int(np.argmin(np.abs(t - 1.0)))
@@ -83,23 +104,25 @@ def test_replay_is_deterministic(tmp_path):
     for k in (1, 2):
         main(["--scenario", "paper1", "--seconds", "1.0", "--fidelity", "fast", "--out",
               str(tmp_path / str(k)), "--quiet"])
-    a = (tmp_path / "1" / "paper1_timeseries.csv").read_bytes()
-    b = (tmp_path / "2" / "paper1_timeseries.csv").read_bytes()
-    assert a == b
+    for coupling in ("quasi_steady", "unsteady"):
+        a = (tmp_path / "1" / coupling / "paper1_timeseries.csv").read_bytes()
+        b = (tmp_path / "2" / coupling / "paper1_timeseries.csv").read_bytes()
+        assert a == b, coupling
 
 
 @pytest.mark.slow
 def test_full_paper_fidelity_run(tmp_path):
     main(["--scenario", "all", "--seconds", "10", "--fidelity", "paper", "--out", str(tmp_path),
-          "--quiet"])
+          "--quiet", "--coupling", "unsteady"])
     for scenario in ("paper1", "paper2"):
-        summary = json.loads((tmp_path / f"{scenario}_summary.json").read_text())
+        folder = tmp_path / "unsteady"
+        summary = json.loads((folder / f"{scenario}_summary.json").read_text())
         assert summary["with_fsi"]["failure"] is None
         assert summary["with_fsi"]["duration"] == pytest.approx(10.0)
-        series = read_csv(tmp_path / f"{scenario}_timeseries.csv")
+        series = read_csv(folder / f"{scenario}_timeseries.csv")
         assert series["n_vortices"].max() > 1500
         for name in expected_files(scenario):
-            assert (tmp_path / name).is_file()
+            assert (folder / name).is_file()
 
 
 def test_a_bad_actions_file_is_a_clear_error(tmp_path, capsys):

@@ -1,0 +1,147 @@
+"""The paper's quasi-steady coupling (``coupling="quasi_steady"``, docs/model.md section 12):
+a fixed body gives the standalone flow's coefficients, the descent settles at the drag
+balance of its own mean C_D, and bad combinations are refused by name."""
+
+import math
+import pickle
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+import parachute_env  # noqa: F401  (registers the env)
+from parachute_env import InvalidParameterError, paper_params
+from parachute_env.aero import Kinematics, QuasiSteadyVortexAero, VortexAero
+from parachute_env.flow import fixed_body_history
+from parachute_env.physics.canopy import CanopyShape
+from parachute_env.simulator import Simulator
+
+
+def held_plate(params, speed):
+    """Kinematics of the straight rod (a flat plate) falling at ``speed`` (m/s), pitch 0:
+    the flow sees a plate normal to the stream."""
+    shape = CanopyShape.straight(params.half_length, params.nodes_per_half, params.rod_density)
+    return Kinematics(time=0.0, shape=shape, previous_shape=shape, position=np.zeros(2),
+                      velocity=np.array([0.0, -speed]), pitch=0.0, pitch_rate=0.0,
+                      wind=np.zeros(2))
+
+
+def test_a_held_plate_gives_the_standalone_flows_coefficients():
+    # the body held fixed in a steady stream is exactly the standalone validation's setting
+    # (fixed_body_history): the window means over t U / c in [20, 60] agree within the
+    # seed-to-seed spread (+- 0.05 on 1.92, docs/validation.md), and the 3D coefficients are
+    # kappa times the 2D ones on the current dynamic pressure
+    p = paper_params(1)
+    aero = VortexAero(p, coupling="quasi_steady", seed=3)
+    kin = held_plate(p, 2.0)
+    aero.reset(kin)  # 20 S/U of initial flow
+    cd2 = []
+    for _ in range(20):  # 20 x 2 S/U: t U / c from 20 to 60 (the plate's c = S)
+        loads = aero.advance(0.1, kin)
+        cd2.append(loads.extras["drag_coefficient_2d"])
+        assert loads.drag_coefficient == pytest.approx(p.kappa * cd2[-1], rel=1e-12)
+        assert loads.drag_area == pytest.approx(loads.drag_coefficient * loads.projected_area,
+                                                rel=1e-12)
+        assert loads.added_mass is None
+    plate = np.array([[0.0, 0.5], [0.0, -0.5]])
+    h = fixed_body_history(plate, 1.0, 60.0, rng=np.random.default_rng(4))
+    standalone = h["cd"][h["t"] > 20.0].mean()
+    assert abs(np.mean(cd2) - standalone) < 0.1
+    assert 1.8 < np.mean(cd2) < 2.2
+    # the pressure on the rod is the flow's pressure coefficient times the current q
+    q = 0.5 * p.air_density * 2.0**2
+    s, dp = aero.pressure_profile(type("S", (), {"canopy_velocity": kin.velocity,
+                                                 "pitch": 0.0})())
+    force_2d = np.sum(dp * np.gradient(s))  # the jump integrated over the width (N/m)
+    assert force_2d / (q * 2 * p.half_length) == pytest.approx(cd2[-1], rel=0.15)
+
+
+@pytest.mark.xfail(strict=True, reason="known gap: over 30-60 s the mean drag is about 69 % "
+                   "of the weight (75 % at the default 100 iterations). The unfiltered "
+                   "pressure makes the rod's quasi-static shape, "
+                   "hence the cup's volume, jitter from step to step; air captured from rest "
+                   "and released with the canopy's velocity (the mechanics' rule for the "
+                   "entrained air) makes each jitter a momentum sink, which carries the rest "
+                   "(work_mass_change about -300 kJ over 30 s). docs/model.md section 12")
+def test_the_descent_settles_at_the_drag_balance_of_its_own_mean_cd():
+    # paper simulation 1 in the paper's coupling over 60 s (20 flow iterations per 0.1 s
+    # to keep the test short): over 30-60 s the mean drag 1/2 rho C_D A_h |V|^2 carries
+    # the system's weight, and the mean descent speed is that of the drag balance with
+    # the run's own mean C_D A_h, within 5 %
+    sim = Simulator.paper(1, aero="vortex", coupling="quasi_steady",
+                          aero_options={"iterations": 20})
+    assert sim.aero.entrained_air and isinstance(sim.aero, QuasiSteadyVortexAero)
+    p = sim.params
+    rows = []
+    for _ in range(600):
+        st = sim.step(0.1)
+        rows.append((st.time, st.drag_coefficient * st.projected_area,
+                     float(np.hypot(*st.canopy_velocity)), -st.canopy_velocity[1]))
+    t, cda, speed, descent = np.array(rows).T
+    w = t > 30.0
+    weight = (p.cargo_mass + sim.canopy_shape.mass) * p.gravity
+    drag = 0.5 * p.air_density * cda[w] * speed[w] ** 2
+    assert drag.mean() == pytest.approx(weight, rel=0.05)
+    balance = math.sqrt(2.0 * weight / (p.air_density * cda[w].mean()))
+    assert descent[w].mean() == pytest.approx(balance, rel=0.05)
+
+
+def test_bad_couplings_are_refused_by_name():
+    p = paper_params(1)
+    with pytest.raises(InvalidParameterError, match="coupling"):
+        VortexAero(p, coupling="implicit")
+    with pytest.raises(InvalidParameterError, match="coupling"):
+        Simulator(p, aero="lumped", coupling="quasi_steady")
+    with pytest.raises(InvalidParameterError, match="coupling"):
+        gym.make("ParachuteDescent-v0", aero="lumped", coupling="quasi_steady")
+    with pytest.raises(InvalidParameterError, match="coupling"):
+        gym.make("ParachuteDescent-v0", coupling="steady")
+    with pytest.raises(InvalidParameterError, match="fidelity"):
+        VortexAero(p, coupling="quasi_steady", fidelity="viscous")
+    with pytest.raises(InvalidParameterError, match="iterations"):
+        VortexAero(p, coupling="quasi_steady", iterations=0)
+
+
+def test_the_env_runs_the_papers_coupling_deterministically_and_pickles():
+    def run():
+        env = gym.make("ParachuteDescent-v0", coupling="quasi_steady", episode_seconds=0.5)
+        obs, _ = env.reset(seed=5)
+        out = [obs]
+        for _ in range(5):
+            obs, _, terminated, truncated, info = env.step(np.array([0.5, -0.5],
+                                                                    dtype=np.float32))
+            out.append(obs)
+        assert truncated and not terminated and info["failure"] is None
+        return np.array(out), env
+
+    a, env = run()
+    b, _ = run()
+    assert a.dtype == np.float32 and np.array_equal(a, b)
+    clone = pickle.loads(pickle.dumps(env.unwrapped))
+    assert isinstance(clone.sim.aero, QuasiSteadyVortexAero)
+
+
+def test_the_pressure_moment_stays_steady_once_the_wake_reaches_the_far_field():
+    # why the quasi-steady coupling takes C_M from the pressure (docs/model.md section 12):
+    # a plate at 30 deg incidence over 80 S/U; the far field (30 S) is reached after about
+    # 30 S/U. The pressure moment's mean over [50, 80] agrees with its mean over [10, 30]
+    # (where the impulse moment agrees with it), and its 100-step means stay steady
+    from parachute_env.flow import FlowConfig, VortexFlow
+
+    a = math.radians(60.0)  # the plate's direction from x; the stream is along +y
+    tip = 0.5 * np.array([math.cos(a), math.sin(a)])
+    flow = VortexFlow(np.array([-tip, tip]), FlowConfig(density=1.0),
+                      rng=np.random.default_rng(0))
+    rows = []
+    for _ in range(4000):
+        side = 0.2 if flow.time < 3.0 else 0.0
+        loads = flow.advance(0.02, (-side, 1.0))
+        q = 0.5 * loads.width**2
+        rows.append((flow.time, loads.cm, loads.pressure_moment / q))
+    t, cm_impulse, cm_pressure = np.array(rows).T
+    early = (t > 10.0) & (t <= 30.0)
+    late = t > 50.0 + 1e-9
+    assert cm_impulse[early].mean() == pytest.approx(cm_pressure[early].mean(), abs=0.05)
+    assert cm_pressure[late].mean() == pytest.approx(cm_pressure[early].mean(), abs=0.1)
+    means = cm_pressure[late][:1500].reshape(-1, 100).mean(axis=1)
+    assert means.std() < 0.1
