@@ -29,7 +29,8 @@ from parachute_env.envs import ParachuteDescentEnv
 from .controllers import PassiveController, pd_for
 from .kwargs import parse_kwargs
 
-__all__ = ["COLUMNS", "evaluate", "markdown_table", "record_video", "run_episode"]
+__all__ = ["COLUMNS", "evaluate", "load_policy", "markdown_table", "record_video",
+           "run_episode"]
 
 COLUMNS = ("controller", "scenario", "episodes", "mean_return", "rms_pitch_deg",
            "rms_swing_deg", "peak_pitch_after_10s_deg", "actuator_travel_m", "failures")
@@ -117,6 +118,22 @@ def evaluate(policy, scenario: str, episodes: int, seed0: int = 20_000,
             "failures": int(sum(r["failed"] for r in runs))}
 
 
+def load_policy(run_dir: str):
+    """The trained policy of a run folder: an RLlib run (``backend: rllib`` in its
+    config.yml, :class:`agents.rllib.RLlibPolicy`) or an SB3 one (:class:`agents.ppo.PPOPolicy`)."""
+    import yaml
+
+    with open(os.path.join(run_dir, "config.yml")) as f:
+        backend = (yaml.safe_load(f) or {}).get("backend", "sb3")
+    if backend == "rllib":
+        from .rllib import RLlibPolicy
+
+        return RLlibPolicy(run_dir)
+    from .ppo import PPOPolicy
+
+    return PPOPolicy(run_dir)
+
+
 def main(argv=None):
     parser = argparse.ArgumentParser(prog="python -m agents.evaluate", description=__doc__)
     parser.add_argument("--episodes", type=int, default=20)
@@ -124,7 +141,8 @@ def main(argv=None):
     parser.add_argument("--out", default=os.path.join("runs", "evaluation"))
     parser.add_argument("--seed0", type=int, default=20_000)
     parser.add_argument("--policy", default=None,
-                        help="a PPO run folder (model.zip, vecnormalize.pkl) to compare too")
+                        help="a PPO run folder to compare too: SB3 (model.zip, "
+                             "vecnormalize.pkl) or RLlib (python train.py --backend rllib)")
     parser.add_argument("--env-kwargs", nargs="*", default=None,
                         help="env arguments key=value, e.g. aero=vortex")
     parser.add_argument("--video", default=None, metavar="DIR",
@@ -134,9 +152,7 @@ def main(argv=None):
     os.makedirs(args.out, exist_ok=True)
     policies = {"passive": PassiveController(), "PD": pd_for(env_kwargs)}
     if args.policy is not None:
-        from .ppo import PPOPolicy
-
-        policies["PPO"] = PPOPolicy(args.policy)
+        policies["PPO"] = load_policy(args.policy)
     rows = []
     for scenario in args.scenarios:
         for name, policy in policies.items():

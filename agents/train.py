@@ -3,6 +3,8 @@
 
 Run:  python train.py [--timesteps N] [--seed S] [--n-envs K] [--env-kwargs key=value ...]
                       [--out DIR] [--init-from RUN_DIR] [--resume RUN_DIR]
+      python train.py --backend rllib [--address auto|HOST:PORT] [--env-runners K]
+                      [--threads-per-runner T] ...   (Ray RLlib: agents/rllib.py)
 
 Hyperparameters come from ``agents/hyperparams/ppo.yml`` (RL Zoo style); the options override
 them. The run folder (default ``runs/ppo_<seed>``) keeps config.yml (resolved config, seed,
@@ -55,7 +57,19 @@ def main(argv=None):
     parser.add_argument("--resume", default=None, metavar="RUN_DIR",
                         help="continue a run from its newest checkpoint (its config and seed; "
                              "--timesteps may raise the total)")
+    parser.add_argument("--backend", choices=("sb3", "rllib"), default="sb3",
+                        help="Stable-Baselines3 (default) or Ray RLlib (the distributed "
+                             "extra)")
+    parser.add_argument("--address", default=None,
+                        help="rllib: a running Ray cluster ('auto' or HOST:PORT); default: "
+                             "a local Ray")
+    parser.add_argument("--env-runners", type=int, default=None,
+                        help="rllib: env runners (parallel workers)")
+    parser.add_argument("--threads-per-runner", type=int, default=1,
+                        help="rllib: numba threads per env runner (default 1)")
     args = parser.parse_args(argv)
+    if args.backend == "rllib":
+        return _train_rllib(args)
 
     from .controllers import PassiveController, pd_for
     from .evaluate import evaluate, markdown_table
@@ -91,6 +105,32 @@ def main(argv=None):
     with open(os.path.join(run_dir, "evaluation.md"), "w") as f:
         f.write(table + "\n")
     print(table)
+    print(f"run folder: {run_dir}")
+
+
+def _train_rllib(args):
+    from .controllers import PassiveController, pd_for
+    from .evaluate import evaluate, markdown_table
+    from .rllib import RLlibPolicy, load_hyperparams, train
+
+    if args.resume is not None or args.init_from is not None:
+        raise SystemExit("train.py: --resume and --init-from are SB3 options")
+    config = load_hyperparams(n_timesteps=args.timesteps, num_env_runners=args.env_runners,
+                              env_kwargs=parse_kwargs(args.env_kwargs))
+    run_dir = args.out or os.path.join("runs", f"rllib_ppo_{args.seed}")
+    train(config, args.seed, run_dir, address=args.address,
+          threads_per_runner=args.threads_per_runner)
+    if args.eval_episodes > 0:
+        policies = {"passive": PassiveController(), "PD": pd_for(config["env_kwargs"]),
+                    "PPO (RLlib)": RLlibPolicy(run_dir)}
+        env_kwargs = {k: v for k, v in config["env_kwargs"].items() if k != "scenario"}
+        rows = [{"controller": name, "scenario": scenario,
+                 **evaluate(policy, scenario, args.eval_episodes, 20_000, env_kwargs)}
+                for scenario in ("random", "paper2") for name, policy in policies.items()]
+        table = markdown_table(rows)
+        with open(os.path.join(run_dir, "evaluation.md"), "w") as f:
+            f.write(table + "\n")
+        print(table)
     print(f"run folder: {run_dir}")
 
 
