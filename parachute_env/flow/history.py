@@ -44,8 +44,10 @@ def fixed_body_history(body_xy, speed, duration, dt=None, rng=None, kick=0.2,
 
     Returns
     -------
-    dict of arrays: ``t`` (in c/U), ``cd``, ``cl``, ``cm`` (moment about the body's centre),
-    ``n_vortices``, ``cd_pressure`` and ``cl_pressure`` from the integrated pressure,
+    dict of arrays: ``t`` (in c/U), ``cd``, ``cl``, ``cm`` (moment about the body's centre,
+    from the angular impulse: spoiled once the wake reaches ``far_distance``, after about
+    30 S/U, docs/model.md section 12), ``n_vortices``, ``cd_pressure``, ``cl_pressure`` and
+    ``cm_pressure`` from the integrated pressure (the moment about the same centre),
     ``bound_circulation`` (over U c), whose oscillation shows the alternate shedding, and
     ``near_wake`` (the net circulation of the free vortices within 2 c of the body's
     centre, over U c: it swings between the signs of the vortices forming on the two sides,
@@ -67,7 +69,8 @@ def fixed_body_history(body_xy, speed, duration, dt=None, rng=None, kick=0.2,
     n = max(1, round(duration / dt))
     step = dt * c / speed
     out = {k: np.empty(n) for k in ("t", "cd", "cl", "cm", "n_vortices", "cd_pressure",
-                                    "cl_pressure", "bound_circulation", "near_wake",
+                                    "cl_pressure", "cm_pressure", "bound_circulation",
+                                    "near_wake",
                                     "budget_limited")}
     limited_before = 0
     for i in range(n):
@@ -82,6 +85,7 @@ def fixed_body_history(body_xy, speed, duration, dt=None, rng=None, kick=0.2,
         out["n_vortices"][i] = loads.n_vortices
         out["cd_pressure"][i] = loads.pressure_force[0] / q
         out["cl_pressure"][i] = loads.pressure_force[1] / q
+        out["cm_pressure"][i] = loads.pressure_moment / (q * loads.width)
         out["bound_circulation"][i] = loads.circulation["bound"] / (speed * c)
         v = flow.free
         near = np.hypot(v.x - centre[0], v.y - centre[1]) < 2.0 * c

@@ -96,12 +96,17 @@ def test_smoke_shape_differs_with_and_without_fsi(sim1):
 
 
 @couplings()
-def test_smoke_vertical_velocity_increases_from_rest(sim1):
+def test_smoke_vertical_velocity_increases_from_rest(sim1, coupling):
     # a smoke test of the paper's "initially this velocity increases because u_p = 0"; the
     # quantitative check is the start's acceleration against Newton's law with the air's
-    # inertia (tests/integration/test_vortex_coupling.py)
-    v = sim1[2]["vertical_velocity"]
-    assert 0.0 > v["2"] > v["5"] > v["8"]
+    # inertia (tests/integration/test_vortex_coupling.py). Without the flow's added mass
+    # (the paper's coupling) the canopy is near its descent speed within 2 s, and from
+    # there the speed swings with the cargo's bungee: the increase is over 0.5-2 s there
+    t = sim1[0].series["t"]
+    v = sim1[0].series["vertical_velocity"]
+    times = (0.5, 1.0, 2.0) if coupling == QS else (2.0, 5.0, 8.0)
+    a, b, c = (np.interp(x, t, v) for x in times)
+    assert 0.0 > a > b > c
 
 
 @couplings(unsteady="disagreement: C_D near 4 s is about 6 in the unsteady coupling's "

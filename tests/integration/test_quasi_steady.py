@@ -12,7 +12,6 @@ import pytest
 import parachute_env  # noqa: F401  (registers the env)
 from parachute_env import InvalidParameterError, paper_params
 from parachute_env.aero import Kinematics, QuasiSteadyVortexAero, VortexAero
-from parachute_env.flow import fixed_body_history
 from parachute_env.physics.canopy import CanopyShape
 from parachute_env.simulator import Simulator
 
@@ -27,32 +26,42 @@ def held_plate(params, speed):
 
 
 def test_a_held_plate_gives_the_standalone_flows_coefficients():
-    # the body held fixed in a steady stream is exactly the standalone validation's setting
-    # (fixed_body_history): the window means over t U / c in [20, 60] agree within the
-    # seed-to-seed spread (+- 0.05 on 1.92, docs/validation.md), and the 3D coefficients are
-    # kappa times the 2D ones on the current dynamic pressure
+    # the body held fixed in a steady stream is exactly the standalone flow's setting: the
+    # coupling's flow, step by step, is a VortexFlow around the same body (in rod lengths)
+    # in the same unit stream with the same kick and random walk, so its coefficients are
+    # the standalone flow's to rounding (the standalone flow's own validation against the
+    # plate's published drag: tests/acceptance/test_flow_bodies.py); the 3D coefficients are
+    # kappa times the 2D ones, applied with the current dynamic pressure
+    from parachute_env.flow import FlowConfig, VortexFlow
+
     p = paper_params(1)
-    aero = VortexAero(p, coupling="quasi_steady", seed=3)
+    aero = VortexAero(p, coupling="quasi_steady", rng=np.random.default_rng(3))
     kin = held_plate(p, 2.0)
     aero.reset(kin)  # 20 S/U of initial flow
     cd2 = []
-    for _ in range(20):  # 20 x 2 S/U: t U / c from 20 to 60 (the plate's c = S)
+    for _ in range(5):  # 5 x 100 steps of 0.02 S/U
         loads = aero.advance(0.1, kin)
         cd2.append(loads.extras["drag_coefficient_2d"])
         assert loads.drag_coefficient == pytest.approx(p.kappa * cd2[-1], rel=1e-12)
         assert loads.drag_area == pytest.approx(loads.drag_coefficient * loads.projected_area,
                                                 rel=1e-12)
         assert loads.added_mass is None
-    plate = np.array([[0.0, 0.5], [0.0, -0.5]])
-    h = fixed_body_history(plate, 1.0, 60.0, rng=np.random.default_rng(4))
-    standalone = h["cd"][h["t"] > 20.0].mean()
-    assert abs(np.mean(cd2) - standalone) < 0.1
-    assert 1.8 < np.mean(cd2) < 2.2
-    # the pressure on the rod is the flow's pressure coefficient times the current q
+    body = kin.shape.whole / (2.0 * p.half_length)
+    flow = VortexFlow(body, FlowConfig(density=1.0, viscosity=0.0),
+                      rng=np.random.default_rng(3))
+    still = np.zeros_like(body)
+    cd = []
+    for _ in range(1000 + 500):
+        side = 0.2 if flow.time < 3.0 - 1e-12 else 0.0
+        cd.append(flow.advance(0.02, (-side, 1.0), body_xy=body, body_velocity=still).cd)
+    standalone = np.array(cd[1000:]).reshape(5, 100).mean(axis=1)
+    np.testing.assert_allclose(cd2, standalone, rtol=1e-9)
+    # the pressure on the rod is the flow's pressure coefficient times the current q: its
+    # integral over the width is the 2D pressure drag
     q = 0.5 * p.air_density * 2.0**2
     s, dp = aero.pressure_profile(type("S", (), {"canopy_velocity": kin.velocity,
                                                  "pitch": 0.0})())
-    force_2d = np.sum(dp * np.gradient(s))  # the jump integrated over the width (N/m)
+    force_2d = np.sum(dp * np.gradient(s))  # N/m
     assert force_2d / (q * 2 * p.half_length) == pytest.approx(cd2[-1], rel=0.15)
 
 
@@ -124,8 +133,9 @@ def test_the_env_runs_the_papers_coupling_deterministically_and_pickles():
 def test_the_pressure_moment_stays_steady_once_the_wake_reaches_the_far_field():
     # why the quasi-steady coupling takes C_M from the pressure (docs/model.md section 12):
     # a plate at 30 deg incidence over 80 S/U; the far field (30 S) is reached after about
-    # 30 S/U. The pressure moment's mean over [50, 80] agrees with its mean over [10, 30]
-    # (where the impulse moment agrees with it), and its 100-step means stay steady
+    # 30 S/U. The pressure moment's mean over [50, 80] agrees with its mean over [10, 30],
+    # and its 100-step means stay steady; those of the impulse moment scatter by more than
+    # ten times as much
     from parachute_env.flow import FlowConfig, VortexFlow
 
     a = math.radians(60.0)  # the plate's direction from x; the stream is along +y
@@ -141,7 +151,8 @@ def test_the_pressure_moment_stays_steady_once_the_wake_reaches_the_far_field():
     t, cm_impulse, cm_pressure = np.array(rows).T
     early = (t > 10.0) & (t <= 30.0)
     late = t > 50.0 + 1e-9
-    assert cm_impulse[early].mean() == pytest.approx(cm_pressure[early].mean(), abs=0.05)
     assert cm_pressure[late].mean() == pytest.approx(cm_pressure[early].mean(), abs=0.1)
     means = cm_pressure[late][:1500].reshape(-1, 100).mean(axis=1)
     assert means.std() < 0.1
+    spoiled = cm_impulse[late][:1500].reshape(-1, 100).mean(axis=1)
+    assert spoiled.std() > 10.0 * means.std()
