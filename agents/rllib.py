@@ -43,14 +43,11 @@ RUN_KEYS = ("env_kwargs", "n_timesteps", "num_env_runners", "rollout_fragment_le
 
 
 def load_hyperparams(env_id: str = ENV_ID, path: str = HYPERPARAMS, **overrides) -> dict:
-    """The YAML entry for ``env_id``, with overrides (``env_kwargs`` merged, None ignored)."""
-    with open(path) as f:
-        config = dict(yaml.safe_load(f)[env_id])
-    env_kwargs = dict(config.get("env_kwargs") or {})
-    env_kwargs.update(overrides.pop("env_kwargs", None) or {})
-    config.update({k: v for k, v in overrides.items() if v is not None})
-    config["env_kwargs"] = env_kwargs
-    return config
+    """The YAML entry for ``env_id`` in ``ppo_rllib.yml``, with overrides
+    (:func:`agents.ppo.load_hyperparams`: ``env_kwargs`` merged, None ignored)."""
+    from .ppo import load_hyperparams as load
+
+    return load(env_id, path, **overrides)
 
 
 def observation_scale() -> np.ndarray:

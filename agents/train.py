@@ -71,8 +71,6 @@ def main(argv=None):
     if args.backend == "rllib":
         return _train_rllib(args)
 
-    from .controllers import PassiveController, pd_for
-    from .evaluate import evaluate, markdown_table
     from .ppo import PPOPolicy, load_hyperparams, load_run_config, train
 
     if args.resume is not None:
@@ -95,22 +93,29 @@ def main(argv=None):
     train(config, args.seed, run_dir, progress_bar=progress, init_from=args.init_from,
           resume=args.resume is not None)
     learning_curve(run_dir, os.path.join(run_dir, "learning_curve.png"))
+    write_evaluation(run_dir, config, "PPO", PPOPolicy(run_dir), args.eval_episodes)
+    print(f"run folder: {run_dir}")
+
+
+def write_evaluation(run_dir: str, config: dict, name: str, policy, episodes: int):
+    """Evaluate ``policy`` against the passive and PD controllers on the random scenario and
+    paper simulation 2 in the run's env (``evaluation.md`` in the run folder, printed)."""
+    from .controllers import PassiveController, pd_for
+    from .evaluate import evaluate, markdown_table
+
     policies = {"passive": PassiveController(), "PD": pd_for(config["env_kwargs"]),
-                "PPO": PPOPolicy(run_dir)}
+                name: policy}
     env_kwargs = {k: v for k, v in config["env_kwargs"].items() if k != "scenario"}
-    rows = [{"controller": name, "scenario": scenario,
-             **evaluate(policy, scenario, args.eval_episodes, 20_000, env_kwargs)}
-            for scenario in ("random", "paper2") for name, policy in policies.items()]
+    rows = [{"controller": label, "scenario": scenario,
+             **evaluate(p, scenario, episodes, 20_000, env_kwargs)}
+            for scenario in ("random", "paper2") for label, p in policies.items()]
     table = markdown_table(rows)
     with open(os.path.join(run_dir, "evaluation.md"), "w") as f:
         f.write(table + "\n")
     print(table)
-    print(f"run folder: {run_dir}")
 
 
 def _train_rllib(args):
-    from .controllers import PassiveController, pd_for
-    from .evaluate import evaluate, markdown_table
     from .rllib import RLlibPolicy, load_hyperparams, train
 
     if args.resume is not None or args.init_from is not None:
@@ -121,16 +126,8 @@ def _train_rllib(args):
     train(config, args.seed, run_dir, address=args.address,
           threads_per_runner=args.threads_per_runner)
     if args.eval_episodes > 0:
-        policies = {"passive": PassiveController(), "PD": pd_for(config["env_kwargs"]),
-                    "PPO (RLlib)": RLlibPolicy(run_dir)}
-        env_kwargs = {k: v for k, v in config["env_kwargs"].items() if k != "scenario"}
-        rows = [{"controller": name, "scenario": scenario,
-                 **evaluate(policy, scenario, args.eval_episodes, 20_000, env_kwargs)}
-                for scenario in ("random", "paper2") for name, policy in policies.items()]
-        table = markdown_table(rows)
-        with open(os.path.join(run_dir, "evaluation.md"), "w") as f:
-            f.write(table + "\n")
-        print(table)
+        write_evaluation(run_dir, config, "PPO (RLlib)", RLlibPolicy(run_dir),
+                         args.eval_episodes)
     print(f"run folder: {run_dir}")
 
 

@@ -96,8 +96,7 @@ class QuasiSteadyVortexAero(VortexAero):
     def __init__(self, params: ParachuteParams, fidelity: str = "fast", rng=None, seed: int = 0,
                  iterations: int = 100, interval: float = 0.1, flow_step: float = 0.02,
                  initial_flow: float = 20.0, coupling: str = "quasi_steady", **config):
-        if not isinstance(params, ParachuteParams):
-            raise InvalidParameterError("params", params, "must be a ParachuteParams")
+        self._init_common(params, fidelity, rng, seed)
         if coupling != "quasi_steady":
             raise InvalidParameterError("coupling", coupling, "must be 'quasi_steady' here")
         if fidelity == "viscous":
@@ -105,8 +104,6 @@ class QuasiSteadyVortexAero(VortexAero):
                 "fidelity", fidelity, "has no meaning with coupling='quasi_steady': its flow "
                 "runs in normalized units (rod length 1, unit speed), where the air's own "
                 "viscosity is not defined; use 'fast', 'paper' or 'edges'")
-        self.params = params
-        self.fidelity = fidelity
         self.iterations = check_integer("iterations", iterations, 1)
         self.interval = check_positive("interval", interval)
         self.flow_step = check_positive("flow_step", flow_step)
@@ -115,15 +112,6 @@ class QuasiSteadyVortexAero(VortexAero):
         # FlowConfig.reynolds is U c / Re_eff in any units)
         self.config = FlowConfig.fidelity(fidelity, **{"density": 1.0, "viscosity": 0.0,
                                                        **config})
-        if rng is not None and not isinstance(rng, np.random.Generator):
-            raise InvalidParameterError("rng", rng, "must be a numpy.random.Generator")
-        self.rng = rng
-        self.seed = seed
-        self.flow: VortexFlow | None = None
-        self.last_flow_loads = None
-        n = params.nodes_per_half
-        self._f1 = 0.5 + 0.5 * np.linspace(0.0, 1.0, n)
-        self._f2 = 0.5 - 0.5 * np.linspace(0.0, 1.0, n)
         self._length = 2.0 * params.half_length
         self._pending = 0.0
         self._mean = None  # (cd2, cl2, cm2, cp (M,), std, n_vortices) of the last iterations

@@ -167,10 +167,7 @@ class VortexAero(Aerodynamics):
                  flow_dt: float | None = None, min_speed: float = 0.05,
                  acceleration_pressure: bool = True, two_step_mean: bool = True,
                  coupling: str = "unsteady", **config):
-        if not isinstance(params, ParachuteParams):
-            raise InvalidParameterError("params", params, "must be a ParachuteParams")
-        self.params = params
-        self.fidelity = fidelity
+        self._init_common(params, fidelity, rng, seed)
         self.flow_substeps = None if flow_substeps is None else \
             check_integer("flow_substeps", flow_substeps, 1)
         self.flow_step = check_positive("flow_step", flow_step)
@@ -183,10 +180,6 @@ class VortexAero(Aerodynamics):
             config.setdefault("slow_interval", max(1, round(0.1 / self.flow_dt)))
         self.config = FlowConfig.fidelity(fidelity, density=params.air_density,
                                           viscosity=params.kinematic_viscosity, **config)
-        if rng is not None and not isinstance(rng, np.random.Generator):
-            raise InvalidParameterError("rng", rng, "must be a numpy.random.Generator")
-        self.rng = rng
-        self.seed = seed
         relaxation = check_finite("relaxation", relaxation)
         if not 0.0 < relaxation <= 1.0:
             raise InvalidParameterError("relaxation", relaxation, "must lie in (0, 1]")
@@ -199,16 +192,25 @@ class VortexAero(Aerodynamics):
         self.min_speed = check_positive("min_speed", min_speed)
         self.acceleration_pressure = bool(acceleration_pressure)
         self.two_step_mean = bool(two_step_mean)
-        self.flow: VortexFlow | None = None
-        self.last_flow_loads = None
-        n = params.nodes_per_half
-        # arc-length fractions of the two halves' nodes along the whole rod (end 2 -> end 1)
-        self._f1 = 0.5 + 0.5 * np.linspace(0.0, 1.0, n)
-        self._f2 = 0.5 - 0.5 * np.linspace(0.0, 1.0, n)
         self._relaxed = None
         self._last_new = None
         self._held = None
         self._pending = (0.0, 0.0)  # time and travel (s, m) since the flow's last step
+
+    def _init_common(self, params, fidelity, rng, seed):
+        """What both couplings hold: the parameters, the fidelity's name, the random walk's
+        Generator (or the seed of one made at every reset), no flow yet, and the arc-length
+        fractions of the two halves' nodes along the whole rod (end 2 -> end 1)."""
+        if not isinstance(params, ParachuteParams):
+            raise InvalidParameterError("params", params, "must be a ParachuteParams")
+        if rng is not None and not isinstance(rng, np.random.Generator):
+            raise InvalidParameterError("rng", rng, "must be a numpy.random.Generator")
+        self.params, self.fidelity, self.rng, self.seed = params, fidelity, rng, seed
+        self.flow: VortexFlow | None = None
+        self.last_flow_loads = None
+        n = params.nodes_per_half
+        self._f1 = 0.5 + 0.5 * np.linspace(0.0, 1.0, n)
+        self._f2 = 0.5 - 0.5 * np.linspace(0.0, 1.0, n)
 
     @property
     def windowed(self) -> bool:

@@ -4,6 +4,7 @@ balance of its own mean C_D, and bad combinations are refused by name."""
 
 import math
 import pickle
+from types import SimpleNamespace
 
 import gymnasium as gym
 import numpy as np
@@ -59,8 +60,7 @@ def test_a_held_plate_gives_the_standalone_flows_coefficients():
     # the pressure on the rod is the flow's pressure coefficient times the current q: its
     # integral over the width is the 2D pressure drag
     q = 0.5 * p.air_density * 2.0**2
-    s, dp = aero.pressure_profile(type("S", (), {"canopy_velocity": kin.velocity,
-                                                 "pitch": 0.0})())
+    s, dp = aero.pressure_profile(SimpleNamespace(canopy_velocity=kin.velocity, pitch=0.0))
     force_2d = np.sum(dp * np.gradient(s))  # N/m
     assert force_2d / (q * 2 * p.half_length) == pytest.approx(cd2[-1], rel=0.15)
 
