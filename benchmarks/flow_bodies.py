@@ -13,8 +13,8 @@ coefficient on the chord for plates, C_N = |F| / (q chord), the Strouhal number 
 near-wake circulation (``strouhal`` of benchmarks/viscous_plate.py: its largest peak in
 0.05-0.5 U/c and that peak's prominence), the published value and the relative difference.
 
-Cases: ``calibrate`` - the normal plate at Re_eff = 50, 55, 60, 70 (the one constant, fixed
-at the value whose two-seed mean C_D is nearest 2.0); ``plate`` - the normal plate;
+Cases: ``calibrate`` - the normal plate at Re_eff = 50, 55, 60, 70 (``--reynolds``; the one
+constant, fixed at the value whose mean C_D over the seeds is nearest 2.0); ``plate`` - the normal plate;
 ``shells`` - the semicircular shell with its concave and its convex side to the stream;
 ``arcs`` - circular arcs concave to the stream, 60 and 120 deg of arc; ``incidence`` - the
 plate at 10, 20, 30, 45, 60 and 80 deg of incidence and at -30 deg, given as 41 collinear
@@ -118,9 +118,9 @@ def header():
     print("|---|---|---|---|---|---|---|---|")
 
 
-def calibrate(seeds):
+def calibrate(seeds, grid=(50.0, 55.0, 60.0, 70.0)):
     print("\nnormal plate, mean C_D over [20, 60] by effective Reynolds number:")
-    for re in (50.0, 55.0, 60.0, 70.0):
+    for re in grid:
         rows = run(plate(90), seeds, reynolds=re)
         cd, spread = summary(rows, "cd")
         st, _ = summary(rows, "st")
@@ -160,6 +160,8 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--cases", nargs="+", default=["all"])
     ap.add_argument("--seeds", nargs="+", type=int, default=[0, 1])
+    ap.add_argument("--reynolds", nargs="+", type=float, default=[50.0, 55.0, 60.0, 70.0],
+                    help="the calibration's grid of Re_eff")
     ap.add_argument("--out", default=None)
     args = ap.parse_args()
     cases = set(args.cases)
@@ -169,7 +171,7 @@ def main():
     print(f"default FlowConfig, Re_eff = {EFFECTIVE_REYNOLDS:.0f}, seeds {seeds}, mean over "
           f"t U/c in [{WINDOW:.0f}, {DURATION:.0f}]")
     if "calibrate" in cases:
-        calibrate(seeds)
+        calibrate(seeds, args.reynolds)
     header()
     if every or "plate" in cases:
         report("flat plate normal to the stream", run(plate(90), seeds), 2.0,

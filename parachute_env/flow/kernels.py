@@ -131,17 +131,25 @@ def blob_self_velocity_rate(vx, vy, vu, vv, gam, delta2):
     return u, v, du, dv
 
 
+#: a point within this fraction of a panel's length of its line lies on it (rounding)
+ON_PANEL = 1e-12
+
+
 @njit(cache=True)
 def _panel_local(x, y, ax, ay, tx, ty, length):
     """Closed-form integrals of a straight panel from (ax, ay) along (tx, ty) seen from (x, y):
-    returns (xi, eta, dtheta, log(r1/r2)); dtheta is 0 on the panel itself (principal value)."""
+    returns (xi, eta, dtheta, log(r1/r2)); dtheta is 0 on the panel itself (principal value).
+
+    "On the panel" is within ON_PANEL times its length of its line: a panel's own midpoint
+    lies there only up to rounding, whose sign would otherwise flip dtheta between -pi and
+    +pi and the tangential velocity between -gamma/2 and +gamma/2 at random."""
     rx = x - ax
     ry = y - ay
     xi = rx * tx + ry * ty
     eta = -rx * ty + ry * tx
     r1 = xi * xi + eta * eta
     r2 = (xi - length) * (xi - length) + eta * eta
-    if eta == 0.0 and 0.0 <= xi <= length:
+    if abs(eta) <= ON_PANEL * length and 0.0 <= xi <= length:
         dth = 0.0
     else:
         dth = np.arctan2(eta, xi - length) - np.arctan2(eta, xi)

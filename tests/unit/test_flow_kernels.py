@@ -162,3 +162,30 @@ def test_merging_conserves_circulation_and_impulse(rng):
 def test_self_intersection():
     assert kernels.polyline_self_intersects(np.array([[0, 0], [1, 1], [1, 0], [0, 1.0]]))
     assert not kernels.polyline_self_intersects(np.array([[0, 0], [1, 0], [1, 1], [0, 1.0]]))
+
+
+@pytest.mark.parametrize("angle", [0.0, 0.3, 0.5236, 1.1, 2.7])
+def test_sheet_principal_value_on_its_own_midpoints_does_not_depend_on_rounding(angle):
+    # a straight uniform sheet (gamma = 1) seen from its own panels' midpoints: the principal
+    # value of the tangential velocity is a property of the plate, so it must not change when
+    # the plate is turned (the midpoints then lie on their panels only up to rounding, whose
+    # sign used to flip the self-term between -1/2 and +1/2), nor under a 1e-12 perturbation
+    base = np.column_stack([np.linspace(-0.5, 0.5, 21), np.zeros(21)])
+    c, s = np.cos(angle), np.sin(angle)
+    nodes = base @ np.array([[c, s], [-s, c]])
+    t = np.array([c, s])
+    gamma = np.ones(21)
+
+    def tangential(nd):
+        mid = 0.5 * (nd[:-1] + nd[1:])
+        u, v = kernels.sheet_velocity_on_points(mid[:, 0].copy(), mid[:, 1].copy(), nd, gamma)
+        return u * t[0] + v * t[1]
+
+    bmid = 0.5 * (base[:-1] + base[1:])
+    u0, _ = kernels.sheet_velocity_on_points(bmid[:, 0].copy(), bmid[:, 1].copy(), base, gamma)
+    # the axis-aligned plate's midpoints lie exactly on it: the principal value, 0 by symmetry
+    # at the centre and finite elsewhere (no +-1/2 jump)
+    np.testing.assert_allclose(tangential(nodes), u0, atol=1e-9)
+    nudged = nodes + 1e-12 * np.random.default_rng(0).standard_normal(nodes.shape)
+    np.testing.assert_allclose(tangential(nudged), u0, atol=1e-9)
+    assert np.all(np.abs(u0) < 0.45)
