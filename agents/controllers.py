@@ -14,7 +14,7 @@ __all__ = ["DEFAULT_PD_GAINS", "LUMPED_PD_GAINS", "PDController", "PassiveContro
 #: PD gains (pitch, pitch rate, swing, swing rate) from ``python -m agents.tune_pd`` in the
 #: env's default mode (vortex aerodynamics; random search, 50 candidates, random scenario,
 #: seeds 1000-1003, 30 s episodes)
-DEFAULT_PD_GAINS = (-9.43, -7.51, 3.41, 2.94)
+DEFAULT_PD_GAINS = (-7.51, -4.23, 1.72, 1.08)
 #: the same in lumped mode (``--env-kwargs aero=lumped --candidates 80 --seeds 1000 ...
 #: 1007``)
 LUMPED_PD_GAINS = (-0.48, -1.43, -1.53, 1.73)

@@ -38,15 +38,21 @@ def load_hyperparams(env_id: str = ENV_ID, path: str = HYPERPARAMS, **overrides)
 
 
 def make_env_fn(env_kwargs: dict, seed: int, monitor_dir: str | None = None,
-                append: bool = False):
+                append: bool = False, numba_threads: int | None = None):
     """A picklable factory of a Monitor-wrapped env seeded with ``seed``; ``append``: add
-    to an existing monitor log (a resumed run continues its learning curve)."""
+    to an existing monitor log (a resumed run continues its learning curve);
+    ``numba_threads``: the numba threads of the process that builds it (at most numba's
+    pool), None to leave them."""
 
     def _make():
         import gymnasium as gym
+        import numba
         from stable_baselines3.common.monitor import Monitor
 
         import parachute_env  # noqa: F401  (registers the env)
+
+        if numba_threads is not None:
+            numba.set_num_threads(max(1, min(numba_threads, numba.config.NUMBA_NUM_THREADS)))
 
         env = gym.make(ENV_ID, **env_kwargs)
         env.reset(seed=seed)
@@ -83,7 +89,11 @@ def build(config: dict, seed: int, run_dir: str, append: bool = False):
     n_envs = int(config["n_envs"])
     monitor = os.path.join(run_dir, "monitor")
     os.makedirs(monitor, exist_ok=True)
-    fns = [make_env_fn(config["env_kwargs"], seed + i, monitor, append) for i in range(n_envs)]
+    # each subprocess env gets its share of the cores for numba's parallel kernels: two envs
+    # with numba's default two threads each on two cores ran 5 times slower
+    threads = max(1, (os.cpu_count() or 1) // n_envs) if n_envs > 1 else None
+    fns = [make_env_fn(config["env_kwargs"], seed + i, monitor, append, threads)
+           for i in range(n_envs)]
     venv = SubprocVecEnv(fns) if n_envs > 1 else DummyVecEnv(fns)
     eval_env = DummyVecEnv([make_env_fn(config["env_kwargs"], seed + 10_000)])
     if config.get("normalize", False):

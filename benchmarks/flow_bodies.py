@@ -14,12 +14,13 @@ near-wake circulation (``strouhal`` of benchmarks/viscous_plate.py: its largest 
 0.05-0.5 U/c and that peak's prominence), the published value and the relative difference.
 
 Cases: ``calibrate`` - the normal plate at Re_eff = 50, 55, 60, 70 (``--reynolds``; the one
-constant, fixed at the value whose mean C_D over the seeds is nearest 2.0); ``plate`` - the normal plate;
-``shells`` - the semicircular shell with its concave and its convex side to the stream;
-``arcs`` - circular arcs concave to the stream, 60 and 120 deg of arc; ``incidence`` - the
-plate at 10, 20, 30, 45, 60 and 80 deg of incidence and at -30 deg, given as 41 collinear
-points; ``start`` - C_D(t) of the impulsively started normal plate over 0-10 c/U (seeds
-averaged; no kick), printed at a few times, and with ``--out`` a figure.
+constant, fixed at the value whose mean C_D over the seeds is nearest 2.0); ``plate`` - the
+normal plate; ``shells`` - the semicircular shell with its concave and its convex side to
+the stream; ``arcs`` - circular arcs concave to the stream, 60 and 120 deg of arc;
+``incidence`` - the plate at 10, 20, 30, 45, 60 and 80 deg of incidence and at -30 deg,
+given as 41 collinear points; ``start`` - C_D(t) of the impulsively started normal plate
+over 0-10 c/U (seeds averaged; no kick), printed at a few times, and with ``--out`` a
+figure.
 
 About 8 s per 60 c/U run on one core of the project's machine.
 """

@@ -31,6 +31,7 @@ The loads are frozen during a step (``smooth = False``), as in the paper.
 
 from __future__ import annotations
 
+import copy
 import math
 from contextlib import contextmanager
 from dataclasses import replace
@@ -47,6 +48,10 @@ from .base import Aerodynamics, AeroLoads, Kinematics
 from .lumped import stream_direction_body
 
 __all__ = ["COUPLINGS", "RELAXATION_INTERVAL", "VortexAero"]
+
+#: what an advance changes besides the flow (restored by ``VortexAero.revise``)
+_ADVANCE_STATE = ("_relaxed", "_last_new", "_held", "_pending", "_w", "_last",
+                  "last_flow_loads")
 
 #: the interval (s) over which ``VortexAero``'s relaxation fractions apply
 RELAXATION_INTERVAL = 0.1
@@ -96,9 +101,12 @@ class VortexAero(Aerodynamics):
         (vortices crossing the rod) and damps a step-to-step oscillation of the compensated
         loads in heavily loaded cases.
     pressure_relaxation : float
-        The same for the pressure on the rod (default 0.05 per 0.1 s, a time constant of
-        1.95 s): the pressure -> shape -> flow loop oscillates from step to step with 0.2
-        (docs/model.md, section 10). Defined per 0.1 s of physical time, the filters are
+        The same for the pressure on the rod (default 0.1 per 0.1 s, a time constant of
+        0.95 s): it averages the flow's noisy pressure, whose jumps (a vortex absorbed by
+        the moving wall) also keep an iterated shape-flow step from converging
+        (docs/model.md, section 10); without it the coupling fails within 15 s in
+        simulation 2. Halved or doubled, its time constant moves the pitch, descent and C_D
+        within their seed-to-seed noise. Defined per 0.1 s of physical time, the filters are
         the same at every step and substep (as a fraction per step they were stronger at
         large steps and too weak at small ones, where the coupling failed).
     acceleration_pressure : bool
@@ -156,6 +164,8 @@ class VortexAero(Aerodynamics):
     # the air's inertia is the flow's added-mass tensor (AeroLoads.added_mass), which holds
     # the air in the cup: the mechanics adds no entrained air of its own
     entrained_air = False
+    #: keep the flow's state before each of its steps, for :meth:`revise` (a diagnostic)
+    revisable = False
 
     def __new__(cls, *args, coupling: str = "unsteady", **kwargs):
         # VortexAero(..., coupling="quasi_steady") is the paper's coupling, its own class
@@ -168,7 +178,7 @@ class VortexAero(Aerodynamics):
         return super().__new__(cls)
 
     def __init__(self, params: ParachuteParams, fidelity: str = "fast", rng=None, seed: int = 0,
-                 relaxation: float = 0.5, pressure_relaxation: float = 0.05,
+                 relaxation: float = 0.5, pressure_relaxation: float = 0.1,
                  flow_step: float = 0.02, flow_interval: float = 0.3,
                  flow_substeps: int | None = None,
                  flow_dt: float | None = None, min_speed: float = 0.05,
@@ -220,6 +230,8 @@ class VortexAero(Aerodynamics):
         self.params, self.fidelity, self.rng, self.seed = params, fidelity, rng, seed
         self.flow: VortexFlow | None = None
         self.last_flow_loads = None
+        self._redo = None  # (dt, the flow before the last step, the rest) for revise
+        self._renewed = False
         n = params.nodes_per_half
         self._f1 = 0.5 + 0.5 * np.linspace(0.0, 1.0, n)
         self._f2 = 0.5 - 0.5 * np.linspace(0.0, 1.0, n)
@@ -266,6 +278,7 @@ class VortexAero(Aerodynamics):
         self._relaxed = None
         self._last_new = None
         self._pending = (0.0, 0.0)
+        self._redo, self._renewed = None, False
         mass, _ = self.flow.added_mass()
         m = self.config.n_panels
         self._held = self._loads(kinematics, np.zeros(3), np.zeros(m), 0, np.zeros(3),
@@ -273,7 +286,40 @@ class VortexAero(Aerodynamics):
         return self._held
 
     def advance(self, dt: float, kinematics: Kinematics) -> AeroLoads:
-        kin = kinematics
+        saved = {k: self.__dict__[k] for k in _ADVANCE_STATE} if self.revisable else None
+        self._redo, self._renewed = None, False
+        return self._advance(dt, kinematics, saved)
+
+    @property
+    def renewed(self) -> bool:
+        """Whether the last :meth:`advance` stepped the flow (rather than hold the loads)."""
+        return self._renewed
+
+    def revise(self, kinematics: Kinematics) -> AeroLoads | None:
+        """Redo the last advance, if it stepped the flow, from the flow's state before it
+        (its vortices and its random walk's Generator restored) around the revised shape of
+        ``kinematics`` (the same dt); None if it only held the loads. With the same
+        kinematics it returns the same loads bit for bit.
+
+        A diagnostic: it measures how the step's loads depend on the geometry
+        (``benchmarks/pressure_sensitivity.py``; why the coupling does not iterate shape and
+        flow within a step, docs/model.md section 10). It needs ``revisable = True`` (set
+        before the step): the model then keeps a deep copy of the flow from before each of
+        its steps."""
+        if not self.revisable:
+            raise InvalidParameterError("revisable", self.revisable,
+                                        "set VortexAero.revisable = True before the step")
+        if not self._renewed:
+            return None
+        dt, flow, saved = self._redo
+        self.flow = copy.deepcopy(flow)  # the stored copy stays for a further revision
+        self.__dict__.update(saved)
+        return self._advance(dt, kinematics, saved, flow)
+
+    def _advance(self, dt, kin, saved, flow_before=None):
+        """:meth:`advance` from the state ``saved`` (with ``flow_before``, a copy of the
+        flow before the step, when it is a revision)."""
+        call_dt = dt
         body = self._body(kin)
         n = None
         if self.windowed:
@@ -289,6 +335,10 @@ class VortexAero(Aerodynamics):
                 return self._held
             self._pending = (0.0, 0.0)
             dt, n = elapsed, max(1, round(travel / h))
+        self._renewed = True
+        if self.revisable:  # what a revision of this step restores
+            self._redo = (call_dt, copy.deepcopy(self.flow) if flow_before is None
+                          else flow_before, saved)
         with _rod_as_body():
             loads = self._advance_flow(dt, body, kin.free_stream, kin.pitch_rate, n)
         #: the flow's own loads of the last step (2D, per unit span, with the reaction;

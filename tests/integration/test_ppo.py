@@ -8,7 +8,7 @@ import yaml
 
 pytest.importorskip("stable_baselines3")
 
-from agents.ppo import PPOPolicy, load_hyperparams, train
+from agents.ppo import PPOPolicy, load_hyperparams, make_env_fn, train
 from parachute_env.envs import ParachuteDescentEnv
 
 PRETRAINED = os.path.join(os.path.dirname(__file__), "..", "..", "agents", "pretrained",
@@ -168,3 +168,18 @@ def test_train_command_line_resumes_a_run(tmp_path):
     main(["--resume", run, "--timesteps", "384", "--eval-episodes", "1"])
     assert os.path.exists(os.path.join(run, "checkpoints", "ppo_384_steps.zip"))
     assert (tmp_path / "run" / "evaluation.md").exists()
+
+
+def test_subprocess_envs_take_their_share_of_numba_threads():
+    # an env built for a SubprocVecEnv worker limits its process's numba threads (two envs
+    # with two threads each oversubscribe two cores); None leaves them
+    import numba
+
+    before = numba.get_num_threads()
+    try:
+        make_env_fn({"aero": "lumped"}, 0)().close()
+        assert numba.get_num_threads() == before
+        make_env_fn({"aero": "lumped"}, 0, numba_threads=1)().close()
+        assert numba.get_num_threads() == 1
+    finally:
+        numba.set_num_threads(before)

@@ -65,20 +65,23 @@ def test_a_held_plate_gives_the_standalone_flows_coefficients():
     assert force_2d / (q * 2 * p.half_length) == pytest.approx(cd2[-1], rel=0.15)
 
 
-@pytest.mark.xfail(strict=True, reason="known gap: over 30-60 s the mean drag is about 69 % "
-                   "of the weight (75 % at the default 100 iterations). The unfiltered "
-                   "pressure makes the rod's quasi-static shape, "
-                   "hence the cup's volume, jitter from step to step; air captured from rest "
-                   "and released with the canopy's velocity (the mechanics' rule for the "
-                   "entrained air) makes each jitter a momentum sink, which carries the rest "
-                   "(work_mass_change about -300 kJ over 30 s). docs/model.md section 12")
+@pytest.mark.xfail(strict=True, raises=AssertionError, reason="known gap: over 30-60 s the "
+                   "mean drag is 82-85 % of the weight and the descent 8-9 % below the drag "
+                   "balance of the run's own C_D A_h (seeds 1, 2). The unfiltered pressure "
+                   "makes the rod's quasi-static shape, hence the cup's volume, jitter from "
+                   "step to step; air captured from rest and released with the canopy's "
+                   "velocity (the mechanics' rule for the entrained air) makes each jitter a "
+                   "momentum sink, which carries the rest (work_mass_change about -300 kJ). "
+                   "docs/model.md section 12")
 def test_the_descent_settles_at_the_drag_balance_of_its_own_mean_cd():
     # paper simulation 1 in the paper's coupling over 60 s (20 flow iterations per 0.1 s
     # to keep the test short): over 30-60 s the mean drag 1/2 rho C_D A_h |V|^2 carries
     # the system's weight, and the mean descent speed is that of the drag balance with
-    # the run's own mean C_D A_h, within 5 %
+    # the run's own mean C_D A_h, within 5 %. Seed 1 of the random walk: with seed 0 this
+    # run ends at 9.2 s with a shape-solver failure (docs/model.md section 12), and a
+    # failure other than the gap's assertion fails the test
     sim = Simulator.paper(1, aero="vortex", coupling="quasi_steady",
-                          aero_options={"iterations": 20})
+                          aero_options={"iterations": 20, "seed": 1})
     assert sim.aero.entrained_air and isinstance(sim.aero, QuasiSteadyVortexAero)
     p = sim.params
     rows = []

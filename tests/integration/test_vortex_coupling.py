@@ -3,6 +3,8 @@ solver, the steady descent against the drag balance with the run's own C_D and a
 canopies, the pitch oscillation against flat circular canopies, the flow's stepping."""
 
 import math
+import sys
+from pathlib import Path
 
 import gymnasium as gym
 import numpy as np
@@ -13,6 +15,9 @@ from parachute_env.aero import Kinematics, VortexAero
 from parachute_env.flow import VortexFlow
 from parachute_env.params import ParachuteParams
 from parachute_env.simulator import Simulator
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "benchmarks"))
+from pressure_sensitivity import bent
 
 
 def _kinematics(shape, velocity, pitch=0.0, previous=None, time=0.0):
@@ -102,7 +107,7 @@ def test_vortex_mode_descent_settles_at_the_drag_balance_of_its_own_mean_cd(desc
     assert v == pytest.approx(v_t, rel=0.08)
 
 
-@pytest.mark.xfail(strict=True, reason="disagreement: the late 3D C_D is 1.0-1.1 (2D 1.7-1.8 "
+@pytest.mark.xfail(strict=True, reason="disagreement: the late 3D C_D is 1.1 (2D 1.8 "
                    "times kappa = 0.6), round canopies 1.5-1.8; kappa maps the section to a "
                    "rigid shallow cup (disk 1.17), docs/model.md section 10")
 def test_vortex_mode_descent_speed_is_that_of_a_round_canopy(descent_120s):
@@ -386,3 +391,27 @@ def test_relaxation_acts_in_physical_time_not_per_step():
     for value in out:
         np.testing.assert_allclose(value[:3], 1.0 - 0.5**10, rtol=1e-12)
         np.testing.assert_allclose(value[3:], 1.0 - 0.95**10, rtol=1e-12)
+
+
+def test_the_flow_steps_pressure_is_continuous_in_the_rods_geometry():
+    # the step redone (VortexAero.revise) around the same shape gives the same loads bit for
+    # bit; around a shape moved by 1 nm its pressure jump moves by a like amount. (With the
+    # sheet's principal value decided by the sign of rounding, a nanometre changed the
+    # step's pressure by 66 % in simulation 2 at 5 s: docs/model.md section 10.)
+    sim = Simulator.paper(2, aero="vortex", aero_options={"seed": 0})
+    aero = sim.aero
+    with pytest.raises(InvalidParameterError, match="revisable"):
+        aero.revise(sim._kinematics(sim.canopy_shape))
+    aero.revisable = True
+    while sim.time < 5.0 - 1e-9 or not aero.renewed:
+        sim.step(0.1)
+    shape = sim.canopy_shape
+    first = aero.revise(sim._kinematics(shape))
+    dp0 = aero.last_flow_loads.pressure_jump.copy()
+    again = aero.revise(sim._kinematics(shape))
+    np.testing.assert_array_equal(np.concatenate(again.normal_load),
+                                  np.concatenate(first.normal_load))
+    np.testing.assert_array_equal(aero.last_flow_loads.pressure_jump, dp0)
+    aero.revise(sim._kinematics(bent(shape, 1e-9, shape.rod_density), shape))
+    dp = aero.last_flow_loads.pressure_jump
+    assert np.linalg.norm(dp - dp0) < 1e-6 * np.linalg.norm(dp0)
