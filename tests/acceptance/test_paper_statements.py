@@ -129,18 +129,18 @@ def test_cd_is_about_1_to_1_2_near_4_s(sim1):
     assert 0.9 < cd[np.argmin(np.abs(t - 4.0))] < 1.3
 
 
-@couplings(quasi_steady="disagreement: C_D's largest value over 1-10 s falls at 2.8 s, and "
-           "is one of several of similar size (docs/paper-comparison.md)",
+@couplings(quasi_steady="disagreement: C_D's largest value over 1-10 s is one of several of "
+           "similar size and falls outside 4.5-5.5 s (6.3 s at the fast fidelity, 6.6 s at the "
+           "paper's; docs/paper-comparison.md)",
            unsteady="disagreement: the unsteady coupling's C_D peaks near 1 s "
            "(docs/paper-comparison.md)")
 def test_cd_peaks_near_5_s(sim1):
     assert 4.5 < sim1[2]["drag_coefficient_peak_time"] < 5.5
 
 
-@couplings(quasi_steady="disagreement: without the flow's added mass the canopy reaches 2.4 "
-           "m/s within 2 s; from there the descent swings with the cargo's bungee (2.95, "
-           "2.76, 3.26 m/s at 4, 5, 6 s), so it is not flat near 5 s "
-           "(docs/paper-comparison.md)",
+@couplings(quasi_steady="disagreement: without the flow's added mass the canopy reaches 2.2 "
+           "m/s within 2 s; from there the descent swings with the cargo's bungee, so it is "
+           "not flat near 5 s (docs/paper-comparison.md)",
            unsteady="disagreement: with FSI the unsteady coupling's vertical velocity has no "
            "plateau near 5 s (docs/paper-comparison.md)")
 def test_vertical_velocity_flattens_near_5_s(sim1):
@@ -154,7 +154,8 @@ def test_vertical_velocity_flattens_near_5_s(sim1):
 
 @pytest.mark.parametrize("coupling", [pytest.param(QS, id=QS, marks=pytest.mark.xfail(
     strict=True, reason="disagreement: the standard deviation of C_D over the last 50 flow "
-    "iterations is about 0.6 at the fast fidelity (2000 vortices, the paper: 6000), and our "
+    "iterations is 0.43-0.45 at the fast fidelity (2000 vortices, the paper: 6000; 0.23 at "
+    "the paper fidelity), and our "
     "viscous method's loads vary from flow step to flow step more than KDP12's "
     "(docs/paper-comparison.md)"))])
 def test_cd_iteration_noise_is_the_papers_0_1(sim1):
