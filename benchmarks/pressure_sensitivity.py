@@ -72,11 +72,12 @@ def main():
 
 
 def iterate(sim, shape, start, iterations):
-    """The iteration an implicit step would need, from the step's state: the rod's load r
-    (from ``start``, the filtered load the step's shape was solved with), F(r) the
-    unfiltered pressure the flow's pressure around the shape solved with r (the
-    flow's step redone around it), r <- r + w (F(r) - r) with Aitken's w. Returns its
-    history as text; the step is left as it was."""
+    """The iteration an implicit step would need, from the step's state: the rod's load r,
+    starting from ``start`` (the step's filtered load); F(r), the flow's unfiltered
+    pressure around the shape solved with r (the flow's step redone around that shape);
+    r <- r + w (F(r) - r) with Aitken's w. The shape is solved with the cords' damping rate
+    at 0.1 s into the step (the paper's cords have none). Returns the history as text; the
+    step is left as it was."""
     aero = sim.aero
     filters = aero.pressure_relaxation, aero.two_step_mean
     aero.pressure_relaxation, aero.two_step_mean = 1.0, False
@@ -104,6 +105,7 @@ def iterate(sim, shape, start, iterations):
     aero.pressure_relaxation, aero.two_step_mean = filters
     aero.revise(sim._kinematics(shape))  # the step as it was
     return " ".join(out)
+
 
 if __name__ == "__main__":
     main()
