@@ -123,7 +123,7 @@ def test_vortex_mode_descent_speed_is_that_of_a_round_canopy(descent_120s):
 def test_vortex_mode_pitch_oscillates_like_a_flat_circular_canopy():
     # solid flat circular canopies are statically unstable at 0 deg and oscillate at
     # +-10-40 deg (Knacke, Table 5-1): paper simulation 2 (the fast descent, 8-10 m/s)
-    # oscillates in that range over 60-120 s (seeds 0-3: 23, 31, 17, 15 deg). (Simulation 1,
+    # oscillates in that range over 60-120 s (seeds 0-3: 25, 17, 23, 15 deg). (Simulation 1,
     # at 3.5 m/s, stays within +-10 deg, docs/model.md section 11.)
     sim = Simulator.paper(2, aero="vortex")
     pitch = np.array([sim.step(0.1).pitch for _ in range(1200)])
