@@ -3,8 +3,11 @@
 Run:  python benchmarks/bench_mechanics.py [--json]
 
 Prints the time of one warm-started elastica solve at 64 nodes (the public
-``solve_cantilever`` and the bare numba kernel) and the number of ``Simulator.step(0.1)``
-calls per second in lumped mode (paper simulation 1, one core). With ``--json`` the last line
+``solve_cantilever`` and the bare numba kernel), the number of ``Simulator.step(0.1)``
+calls per second in lumped mode (paper simulation 1, one core), the same with the Python
+reference of the fused substep (``Simulator._fused = False``, same process), and the step's
+phases: the fused substep kernel (``physics/substep.py``) and one shape solve
+(``kernels.hanging_half``), each re-timed with the arguments recorded in a run. With ``--json`` the last line
 is a JSON object with the figures.
 """
 
@@ -51,8 +54,9 @@ def bench_elastica(n_nodes=64, calls=2000):
     return best_of(public), best_of(kernel)
 
 
-def bench_lumped_steps(steps=3000):
+def bench_lumped_steps(steps=3000, fused=True):
     sim = Simulator.paper(1)
+    sim._fused = fused
     for _ in range(50):  # compile and warm up
         sim.step(0.1)
 
@@ -66,20 +70,77 @@ def bench_lumped_steps(steps=3000):
     return 1.0 / best_of(run, 3)
 
 
+def bench_phases(steps=2000):
+    """Time per 0.1 s step (us) of the phases of a lumped step (paper simulation 1): the
+    whole step, the fused substep kernel (ODE, shape solves, corrector, momentum jump), and
+    the shape solves alone (each call timed again with its recorded arguments)."""
+    from parachute_env.physics import substep
+
+    sim = Simulator.paper(1)
+    for _ in range(50):
+        sim.step(0.1)
+    calls, shape_calls = [], []
+    kernel, half = substep.staggered_substep, kernels.hanging_half
+
+    def record(*a):
+        calls.append(tuple(x.copy() if isinstance(x, np.ndarray) else x for x in a))
+        return kernel(*a)
+
+    substep.staggered_substep = record
+    try:
+        for _ in range(steps):
+            sim.step(0.1)
+    finally:
+        substep.staggered_substep = kernel
+    t = time.perf_counter()
+    for a in calls:
+        # the record is restored on failure only: work on copies
+        kernel(a[0], a[1].copy(), a[1].copy().view(np.float64), *a[3:])
+    kernel_us = (time.perf_counter() - t) / steps * 1e6
+    p, o = sim.params, sim.options
+    for a in calls[:500]:
+        y, theta = a[0], a[3]
+        shape_calls.append((theta[0] + y[2], y[2], sim._seg, p.bending_stiffness,
+                            sim._weight, sim._zero_load, y[3] - y[0], y[4] - y[1],
+                            p.cord_stiffness, p.cord_rest_length, 0.0, o.shape_rtol,
+                            o.max_shape_iterations))
+    t = time.perf_counter()
+    for a in shape_calls:
+        half(*a)
+    shape_us = (time.perf_counter() - t) / len(shape_calls) * 1e6
+    sim.reset()
+    t = time.perf_counter()
+    for _ in range(steps):
+        sim.step(0.1)
+    step_us = (time.perf_counter() - t) / steps * 1e6
+    return step_us, kernel_us, shape_us, len(calls) / steps
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--json", action="store_true", help="end with a JSON line")
     args = parser.parse_args()
     public, kernel = bench_elastica()
     rate = bench_lumped_steps()
+    reference = bench_lumped_steps(fused=False)
+    step_us, kernel_us, shape_us, per_step = bench_phases()
     print(f"machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores, "
           f"Python {platform.python_version()}")
     print(f"elastica solve, 64 nodes, warm start: {public * 1e6:8.1f} us (solve_cantilever), "
           f"{kernel * 1e6:6.1f} us (numba kernel)")
     print(f"lumped Simulator.step(0.1): {rate:8.0f} steps/s (paper simulation 1, 300 s run)")
+    print(f"  the same with the Python reference substep: {reference:8.0f} steps/s "
+          f"(ratio {rate / reference:.2f})")
+    print(f"  phases per step ({per_step:.2f} substeps): whole step {step_us:6.1f} us, fused "
+          f"substep kernel {kernel_us:6.1f} us, one half's shape solve {shape_us:5.1f} us "
+          f"(4 a substep); the rest of the step (aerodynamics, loads, state) "
+          f"{step_us - kernel_us:6.1f} us")
     if args.json:
         print(json.dumps({"elastica_solve_us": public * 1e6, "elastica_kernel_us": kernel * 1e6,
-                          "lumped_steps_per_second": rate}))
+                          "lumped_steps_per_second": rate,
+                          "lumped_reference_steps_per_second": reference,
+                          "step_us": step_us, "substep_kernel_us": kernel_us,
+                          "shape_solve_us": shape_us}))
 
 
 if __name__ == "__main__":

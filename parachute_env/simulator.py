@@ -38,6 +38,7 @@ from .params import (
 )
 from .physics import dynamics as dyn
 from .physics import kernels
+from .physics import substep as fused
 from .physics.canopy import CanopyShape, rotation
 from .physics.elastica import solve_cantilever
 from .records import field_slice
@@ -170,6 +171,11 @@ class Simulator:
         self._seg = p.half_length / (p.nodes_per_half - 1)
         self._weight = p.rod_density * p.gravity
         self._zero_load = np.zeros(p.nodes_per_half)
+        self._zero_loads = np.zeros((2, p.nodes_per_half))
+        self._zero_diff = np.zeros(dyn.BODY.itemsize // 8)
+        # steps 1-2 of a substep in one numba call (physics.substep); False: the Python
+        # reference _substep_reference (the tests compare the two)
+        self._fused = True
         self._wind = np.asarray(p.wind, dtype=float)
         self.reset()
 
@@ -200,7 +206,7 @@ class Simulator:
         y[8:10] = s0.cargo_velocity
         self._time = 0.0
         self._rest = np.array([p.cord_rest_length, p.cord_rest_length])
-        self._theta_rel = [np.zeros(p.nodes_per_half - 1), np.zeros(p.nodes_per_half - 1)]
+        self._theta_rel = np.zeros((2, p.nodes_per_half - 1))
         self._h_hint = 0.0
         self._last_diff = None
         self._last_aero_diff = None
@@ -212,7 +218,7 @@ class Simulator:
         self._flat = self._params.view(np.float64)
         self._set_shape_params(self._shape)
         shape, theta = self._solve_shape(y, None)
-        self._theta_rel = theta
+        self._theta_rel = np.array(theta)
         self._shape = shape
         self._set_shape_params(shape)
         self._y = y
@@ -254,9 +260,9 @@ class Simulator:
     def _set_loads(self, loads: AeroLoads, dt: float | None = None):
         """Load the aerodynamic products into pv; for a model with smooth loads, also their
         rates at the next step's midpoint, so that the ODE extrapolates them through the step."""
-        new = np.array([loads.drag_area, loads.lift_area, loads.moment_volume])
-        frozen = np.array([loads.force[0], loads.force[1], loads.moment])
-        if not math.isfinite(float(new.sum() + frozen.sum())):
+        new = (loads.drag_area, loads.lift_area, loads.moment_volume)
+        frozen = (float(loads.force[0]), float(loads.force[1]), loads.moment)
+        if not all(map(math.isfinite, new + frozen)):
             raise SimulationError(f"aerodynamic model returned non-finite loads {new}, {frozen}")
         a = loads.added_mass
         if a is not None:
@@ -264,10 +270,10 @@ class Simulator:
             if a.shape != (3, 3) or not np.all(np.isfinite(a)) or not np.array_equal(a, a.T):
                 raise SimulationError(f"aerodynamic model returned a bad added-mass tensor {a}"
                                       " (must be finite, symmetric, 3 x 3)")
-        rates = np.zeros(3)
+        rates = (0.0, 0.0, 0.0)
         aero = self._flat[_AERO]
         if dt is not None and self.aero.smooth:
-            diff = (new - read_products(aero)) / dt
+            diff = (np.array(new) - read_products(aero)) / dt
             rates = _midpoint_rates(diff, self._last_aero_diff, dt)
             self._last_aero_diff = (diff, dt)
         write_loads(aero, loads, rates)
@@ -301,7 +307,7 @@ class Simulator:
             if status != kernels.STATUS_CONVERGED or not pivot > 0.0:
                 th = self._solve_half_robust(i, alpha, q, rel, damping)
             thetas.append(th - alpha)
-            halves.append(kernels.rod_nodes(th, self._seg) @ rotation(psi))
+            halves.append(fused.body_nodes(th, self._seg, psi))
         return CanopyShape(halves[0], halves[1], p.rod_density), thetas
 
     def _solve_half_robust(self, i, alpha, q, rel, damping):
@@ -341,7 +347,8 @@ class Simulator:
         rest = None
         if rest_lengths is not None:
             rest = np.asarray(rest_lengths, dtype=float)
-            if rest.shape != (2,) or not np.all(np.isfinite(rest)) or np.any(rest <= 0.0):
+            if rest.shape != (2,) or not (math.isfinite(rest[0]) and math.isfinite(rest[1])) \
+                    or rest[0] <= 0.0 or rest[1] <= 0.0:
                 raise InvalidParameterError("rest_lengths", rest_lengths,
                                             "must be two finite lengths > 0 (m)")
         # a substep replaces these attributes, and writes into the parameter record: keep a
@@ -370,6 +377,9 @@ class Simulator:
         if o.substep_safety is None:
             return 1
         flat, y = self._flat, self._y
+        if self._fused:
+            return fused.substep_count(flat, y, self._params, dt, o.substep_safety,
+                                       self.params.cord_stiffness, self.params.cargo_mass)
         tension = dyn.cord_forces(y, self._params).tension
         body = flat[_BODY]
         ends = body[_ENDS]
@@ -381,6 +391,36 @@ class Simulator:
         return min(1000, max(1, math.ceil(dt * math.sqrt(omega2) / o.substep_safety)))
 
     def _substep(self, dt: float):
+        if not self._fused or not self._fused_substep(dt):
+            self._substep_reference(dt)
+
+    def _fused_substep(self, dt: float) -> bool:
+        """Steps 1-3 with steps 1-2 in one numba call (physics.substep); False (nothing
+        changed) where the kernel did not finish: the reference then redoes the substep."""
+        p, o = self.params, self.options
+        loads = self._loads
+        q = self._zero_loads if loads.normal_load is None else np.array(loads.normal_load)
+        last_diff, last_dt = self._last_diff if self._last_diff is not None \
+            else (self._zero_diff, 0.0)
+        status, y, h_next, theta, half1, half2, props, diff = fused.staggered_substep(
+            self._y, self._params, self._flat, self._theta_rel, q, dt, self._h_hint,
+            o.corrector_passes, last_diff, last_dt, self._seg, p.bending_stiffness,
+            self._weight, p.cord_damping, p.rod_density, p.air_density,
+            self.aero.entrained_air, self._wind[0], self._wind[1], o.ode_rtol, o.ode_atol,
+            o.max_ode_substeps, o.shape_rtol, o.max_shape_iterations)
+        if status != fused.SUBSTEP_OK:
+            return False
+        shape = CanopyShape.from_properties(half1, half2, p.rod_density, props)
+        previous = self._shape
+        self._last_diff = (diff, dt)
+        self._y, self._h_hint, self._theta_rel, self._shape = y, h_next, theta, shape
+        self._time += dt
+        # 3. aerodynamics with the new geometry and velocities
+        self._loads = self.aero.advance(dt, self._kinematics(shape, previous))
+        self._set_loads(self._loads, dt)
+        return True
+
+    def _substep_reference(self, dt: float):
         # 1.-2. the rigid-body ODE, then shape and tension; the corrector passes integrate
         #    again with the shape entries moving at the secant rate to the shape just solved
         entries_old = self._flat[_BODY].copy()
@@ -410,7 +450,7 @@ class Simulator:
             raise SimulationError(f"non-finite state after the shape update at "
                                   f"t={self._time + dt:.6g} s")
         self._last_diff = (diff, dt)
-        self._y, self._h_hint, self._theta_rel, self._shape = y, h_next, theta, shape
+        self._y, self._h_hint, self._theta_rel, self._shape = y, h_next, np.array(theta), shape
         self._time += dt
         self._set_shape_params(shape, rates)
         # 3. aerodynamics with the new geometry and velocities
@@ -430,53 +470,17 @@ class Simulator:
         return y, h_next
 
     def _jump(self, y, rod_mass, old, new):
-        """A jump of the shape entries and rates from ``old`` to ``new`` ((entries, rates)):
-        the velocities in y are remapped to conserve the canopy's momentum, and the change of
-        kinetic energy goes to the mass-change work y[11]."""
-        kinetic = self._kinetic(y, old[0], rod_mass)
-        self._remap_velocities(y, rod_mass, old, new)
-        y[11] += self._kinetic(y, new[0], rod_mass) - kinetic
+        """A jump of the shape entries and rates from ``old`` to ``new`` ((entries, rates)),
+        in place on y: :func:`parachute_env.physics.substep.jump` (the velocities remapped to
+        conserve the canopy's momentum, the change of kinetic energy to the mass-change work
+        y[11])."""
+        fused.jump(y, rod_mass, self.params.cargo_mass, self._wind[0], self._wind[1],
+                   self._flat[_ADDED_MASS].reshape(3, 3), old[0], old[1], new[0], new[1])
 
     def _kinetic(self, y, entries, rod_mass):
         """Kinetic energy (J) of canopy, entrained air (relative to the wind) and cargo for
         the shape entries ``entries`` (:func:`physics.dynamics.kinetic_energy`)."""
         return dyn.kinetic_energy(y, entries, rod_mass, self.params.cargo_mass, self._wind)
-
-    def _remap_velocities(self, y, rod_mass, old, new):
-        """Conserve the canopy's momentum across the jump of its shape entries.
-
-        ``old`` and ``new`` are (entries, rates): the shape entries in BODY order (air mass,
-        inertia, centre of mass, rod ends) and their rates. Conserved: the linear momentum
-        (m_r + m_a) V + m_r (omega ez x c + dc/dt) and the rigid angular momentum
-        I omega + m_r c x V. The angular momentum of the deformation motion itself is not
-        carried over (its transfer, explicit, destabilizes damped cords at small steps;
-        docs/model.md). Captured air was at rest in the wind; released air leaves with the
-        canopy's velocity.
-        """
-        (e_old, r_old), (e_new, r_new) = old, new
-        w = self._wind
-        v = y[5:7]
-        om = y[7]
-        rot = rotation(y[2])
-        c_old = rot @ e_old[_COM]
-        c_new = rot @ e_new[_COM]
-        mr = rod_mass
-        m_new = e_new[_AIR_MASS]
-        kept = min(e_old[_AIR_MASS], m_new)
-        lin = (mr * (v + om * np.array([-c_old[1], c_old[0]]) + rot @ r_old[_COM])
-               + kept * (v - w) + m_new * w - mr * (rot @ r_new[_COM]))
-        ang = e_old[_INERTIA] * om + mr * (c_old[0] * v[1] - c_old[1] * v[0])
-        # solve [[mt, 0, -mr cy], [0, mt, mr cx], [-mr cy, mr cx, I]] (V, omega) = (lin, ang),
-        # plus the added-mass tensor A of the aerodynamic model on both sides (its momentum
-        # A (V - wind, omega) is carried through the jump unchanged)
-        a = self._flat[_ADDED_MASS].reshape(3, 3)
-        if np.any(a):
-            # A (V, omega) on the right-hand side too: A (V - wind, omega) is carried over, and
-            # A (wind, 0) joins it as the solve's mass matrix includes A
-            lin = lin + a[:2] @ y[5:8]
-            ang = ang + a[2] @ y[5:8]
-        y[5:8] = dyn.solve_mass_matrix(mr + m_new, -mr * c_new[1], mr * c_new[0],
-                                       e_new[_INERTIA], a, lin[0], lin[1], ang)
 
     # ------------------------------------------------------------------ outputs
     def _make_state(self) -> SimState:

@@ -123,3 +123,37 @@ def two_body_rhs_numpy(y, pv, tau=0.0):
     gen[2] -= rates[1] * om
     acc = np.linalg.solve(mass, gen)
     return np.concatenate([v, [om], vc, acc, fc / pv["cargo_mass"]])
+
+
+def bound_impulse_numpy(nodes, gamma):
+    """The bound sheet's linear impulse (sum G y, -sum G x) and angular impulse
+    sum G |x|^2 / 2 for linear gamma on each panel, in array operations (the formula of
+    parachute_env.flow.loads.bound_impulse before its numba kernel)."""
+    ga, gb = gamma[:-1], gamma[1:]
+    a, b = nodes[:-1], nodes[1:]
+    length = np.hypot(*(b - a).T)
+    first = (length[:, None] / 6.0) * (2 * ga[:, None] * a + ga[:, None] * b
+                                       + gb[:, None] * a + 2 * gb[:, None] * b)
+    fx, fy = first[:, 0].sum(), first[:, 1].sum()
+    mid = 0.5 * (a + b)
+    gm = 0.5 * (ga + gb)
+    sq = (ga * np.sum(a * a, axis=1) + 4 * gm * np.sum(mid * mid, axis=1)
+          + gb * np.sum(b * b, axis=1)) * length / 6.0
+    return np.array([fy, -fx]), 0.5 * float(sq.sum())
+
+
+def canopy_momentum_numpy(y, entries, rates, rod_mass, wind, added_mass):
+    """Linear momentum (2,) and rigid angular momentum about O of the canopy with the shape
+    entries and rates (BODY float views (8,)): (m_r + m_a) V + m_r (omega ez x c + dc/dt)
+    with the captured air relative to the wind plus A (V - wind, omega) (its rows 0-1), and
+    I omega + m_r c x V plus row 2 of A (V - wind, omega)."""
+    c_, s_ = np.cos(y[2]), np.sin(y[2])
+    rot = np.array([[c_, -s_], [s_, c_]])
+    v, om = y[5:7], y[7]
+    c = rot @ entries[2:4]
+    cdot = rot @ rates[2:4]
+    w = np.array([v[0] - wind[0], v[1] - wind[1], om])
+    lin = rod_mass * (v + om * np.array([-c[1], c[0]]) + cdot) + entries[0] * (v - wind) \
+        + added_mass[:2] @ w
+    ang = entries[1] * om + rod_mass * (c[0] * v[1] - c[1] * v[0]) + added_mass[2] @ w
+    return lin, ang

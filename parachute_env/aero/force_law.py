@@ -40,17 +40,23 @@ AERO_LOADS = np.dtype([
 
 _PRODUCTS = slice(field_slice(AERO_LOADS, "drag_area").start,
                   field_slice(AERO_LOADS, "moment_volume").stop)
+_RATES = slice(field_slice(AERO_LOADS, "drag_area_rate").start,
+               field_slice(AERO_LOADS, "moment_volume_rate").stop)
+_FORCE = field_slice(AERO_LOADS, "force")
+_MOMENT = field_slice(AERO_LOADS, "moment").start
+_ADDED = field_slice(AERO_LOADS, "added_mass")
 _NO_ADDED_MASS = np.zeros(9)
 
 
 def write_loads(flat, loads, rates=(0.0, 0.0, 0.0)) -> None:
     """Copy an ``AeroLoads`` into the float view ``flat`` (18,) of an :data:`AERO_LOADS`
-    record, with the rates (per s) of its drag area, lift area and moment volume. The values
-    go in the dtype's field order (a packed dtype stores them one after the other;
-    tests/unit/test_force_law.py reads them back by name)."""
-    added = _NO_ADDED_MASS if loads.added_mass is None else np.ravel(loads.added_mass)
-    flat[:] = np.concatenate(((loads.drag_area, loads.lift_area, loads.moment_volume), rates,
-                              loads.force, (loads.moment,), added))
+    record, with the rates (per s) of its drag area, lift area and moment volume (each field
+    at its place in the float view; tests/unit/test_force_law.py reads them back by name)."""
+    flat[_PRODUCTS] = (loads.drag_area, loads.lift_area, loads.moment_volume)
+    flat[_RATES] = rates
+    flat[_FORCE] = loads.force
+    flat[_MOMENT] = loads.moment
+    flat[_ADDED] = _NO_ADDED_MASS if loads.added_mass is None else np.ravel(loads.added_mass)
 
 
 def read_products(flat) -> np.ndarray:

@@ -44,6 +44,8 @@ class RiserActuator:
 
     def step(self, command, dt: float) -> np.ndarray:
         """Move toward the command for dt seconds; returns the new rest lengths (a copy)."""
-        change = np.clip(self.target(command) - self.lengths, -self.rate * dt, self.rate * dt)
+        target = self.target(command)
+        most = self.rate * dt
+        change = [min(max(target[i] - self.lengths[i], -most), most) for i in range(2)]
         self.lengths = self.lengths + change
         return self.lengths.copy()

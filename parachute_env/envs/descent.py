@@ -253,9 +253,10 @@ class ParachuteDescentEnv(gym.Env):
         a = np.asarray(action, dtype=np.float64)
         if a.shape != (2,):
             raise InvalidParameterError("action", action, "must have shape (2,)")
-        if not np.all(np.isfinite(a)):
+        a0, a1 = float(a[0]), float(a[1])
+        if not (math.isfinite(a0) and math.isfinite(a1)):
             raise InvalidParameterError("action", action, "must be finite")
-        a = np.clip(a, -1.0, 1.0)
+        a = np.array([min(max(a0, -1.0), 1.0), min(max(a1, -1.0), 1.0)])
         self._command = self.actuator.target(a)
         rest = self.actuator.step(a, self.control_dt)
         failure = None
@@ -307,7 +308,7 @@ class ParachuteDescentEnv(gym.Env):
 
     def _physical_failure(self, state: SimState) -> str | None:
         strain = state.cord_lengths / state.rest_lengths - 1.0
-        if np.any(strain > self.cord_strain_limit):
+        if strain[0] > self.cord_strain_limit or strain[1] > self.cord_strain_limit:
             i = int(np.argmax(strain))
             return f"cord {i + 1} stretched {strain[i]:.2f} beyond its rest length"
         shape = self.sim.canopy_shape

@@ -357,7 +357,27 @@ def polyline_self_intersects(xy):
     nearly straight polyline at any angle does not."""
     m = xy.shape[0] - 1
     for i in range(m):
+        ax = xy[i, 0]
+        ay = xy[i, 1]
+        bx = xy[i + 1, 0]
+        by = xy[i + 1, 1]
+        x0 = min(ax, bx)
+        x1 = max(ax, bx)
+        y0 = min(ay, by)
+        y1 = max(ay, by)
+        size = x1 - x0 + y1 - y0
         for j in range(i + 2, m):
+            cx = xy[j, 0]
+            cy = xy[j, 1]
+            dx = xy[j + 1, 0]
+            dy = xy[j + 1, 1]
+            # segments whose bounding boxes are apart by more than a margin cannot meet:
+            # the margin (1e-6 of their extents) covers the exact test's tolerance and
+            # its rounding
+            margin = 1e-6 * (size + abs(dx - cx) + abs(dy - cy))
+            if (min(cx, dx) > x1 + margin or max(cx, dx) < x0 - margin
+                    or min(cy, dy) > y1 + margin or max(cy, dy) < y0 - margin):
+                continue
             if _segments_intersect(xy[i, 0], xy[i, 1], xy[i + 1, 0], xy[i + 1, 1],
                                    xy[j, 0], xy[j, 1], xy[j + 1, 0], xy[j + 1, 1]):
                 return True
@@ -411,3 +431,31 @@ def sheet_blob_velocity_on_points(px, py, nodes, gamma, delta2):
         u[i] = su / TWO_PI
         v[i] = sv / TWO_PI
     return u, v
+
+
+@njit(cache=True)
+def bound_impulse_sums(nodes, gamma):
+    """Impulse integrals of a bound sheet with nodal strengths ``gamma`` (M + 1,), linear on
+    each panel of ``nodes`` (M + 1, 2): (int gamma x ds, int gamma y ds, int gamma |x|^2 ds / 2)
+    about the origin of ``nodes``, exact for linear gamma (the last by Simpson's rule on the
+    cubic integrand). :func:`parachute_env.flow.loads.bound_impulse` in one pass."""
+    fx = 0.0
+    fy = 0.0
+    sq = 0.0
+    for j in range(nodes.shape[0] - 1):
+        ax = nodes[j, 0]
+        ay = nodes[j, 1]
+        bx = nodes[j + 1, 0]
+        by = nodes[j + 1, 1]
+        ga = gamma[j]
+        gb = gamma[j + 1]
+        length = np.hypot(bx - ax, by - ay)
+        c = length / 6.0
+        fx += c * (2.0 * ga * ax + ga * bx + gb * ax + 2.0 * gb * bx)
+        fy += c * (2.0 * ga * ay + ga * by + gb * ay + 2.0 * gb * by)
+        mx = 0.5 * (ax + bx)
+        my = 0.5 * (ay + by)
+        gm = 0.5 * (ga + gb)
+        sq += (ga * (ax * ax + ay * ay) + 4.0 * gm * (mx * mx + my * my)
+               + gb * (bx * bx + by * by)) * c
+    return fx, fy, 0.5 * sq

@@ -19,6 +19,7 @@ import numpy as np
 
 from ..errors import SimulationError
 from ..physics.kernels import projected_width
+from . import kernels
 from .body import panel_geometry
 
 __all__ = ["FlowLoads", "bound_impulse", "cumulative_circulation", "flow_loads",
@@ -68,20 +69,10 @@ class FlowLoads:
 def bound_impulse(nodes, gamma):
     """Linear impulse (sum G y, -sum G x) and angular impulse sum G |x|^2 / 2 of a sheet of
     nodal strengths ``gamma`` (M + 1,), linear on each panel of ``nodes`` (M + 1, 2), about
-    the origin of ``nodes`` (exact for linear gamma)."""
-    ga, gb = gamma[:-1], gamma[1:]
-    a, b = nodes[:-1], nodes[1:]
-    length = np.hypot(*(b - a).T)
-    # int gamma x ds for linear gamma and linear x
-    first = (length[:, None] / 6.0) * (2 * ga[:, None] * a + ga[:, None] * b
-                                       + gb[:, None] * a + 2 * gb[:, None] * b)
-    fx, fy = first[:, 0].sum(), first[:, 1].sum()
-    # int gamma |x|^2 ds / 2 by Simpson's rule (exact: cubic)
-    mid = 0.5 * (a + b)
-    gm = 0.5 * (ga + gb)
-    sq = (ga * np.sum(a * a, axis=1) + 4 * gm * np.sum(mid * mid, axis=1)
-          + gb * np.sum(b * b, axis=1)) * length / 6.0
-    return np.array([fy, -fx]), 0.5 * float(sq.sum())
+    the origin of ``nodes`` (exact for linear gamma; :func:`kernels.bound_impulse_sums`)."""
+    fx, fy, half_sq = kernels.bound_impulse_sums(np.ascontiguousarray(nodes, dtype=float),
+                                                 np.ascontiguousarray(gamma, dtype=float))
+    return np.array([fy, -fx]), half_sq
 
 
 def cumulative_circulation(nodes, gamma, shed_from_edge0):

@@ -77,6 +77,26 @@ class CanopyShape:
         object.__setattr__(self, "side_area", area)
 
     @classmethod
+    def from_properties(cls, half1: np.ndarray, half2: np.ndarray, rod_density: float,
+                        props) -> CanopyShape:
+        """The shape with its mass properties already computed: ``props`` is the tuple
+        (mass, com_x, com_y, inertia, volume, rim_radius, side_area) of
+        :func:`parachute_env.physics.kernels.canopy_properties` for these halves (C-contiguous
+        float arrays, taken as they are)."""
+        shape = object.__new__(cls)
+        set_ = object.__setattr__
+        set_(shape, "half1", half1)
+        set_(shape, "half2", half2)
+        set_(shape, "rod_density", rod_density)
+        set_(shape, "mass", float(props[0]))
+        set_(shape, "com", np.array([props[1], props[2]]))
+        set_(shape, "inertia", float(props[3]))
+        set_(shape, "volume", float(props[4]))
+        set_(shape, "rim_radius", float(props[5]))
+        set_(shape, "side_area", float(props[6]))
+        return shape
+
+    @classmethod
     def straight(cls, half_length: float, n: int, rod_density: float) -> CanopyShape:
         """A straight rod of length 2 * half_length along the body x axis."""
         s = np.linspace(0.0, half_length, n)
@@ -96,7 +116,8 @@ class CanopyShape:
 
     def world(self, position, pitch: float) -> np.ndarray:
         """The whole rod in the inertial frame for O at ``position`` (m) and pitch (rad)."""
-        return np.asarray(position, dtype=float) + self.whole @ rotation(pitch).T
+        return kernels.world_nodes(self.half1, self.half2, float(position[0]),
+                                   float(position[1]), float(pitch))
 
     @cached_property
     def cup_centroid(self) -> float:
@@ -107,7 +128,8 @@ class CanopyShape:
     def projected_width(self, direction_body) -> float:
         """Width c of the 2D rod normal to a unit direction given in the body frame, m."""
         d = np.asarray(direction_body, dtype=float)
-        return kernels.projected_width(self.whole, d[0], d[1])
+        return kernels.projected_width_halves(self.half1, self.half2, float(d[0]),
+                                              float(d[1]))
 
     def projected_area(self, direction_body) -> float:
         """A_h = pi a c / 2 for a wind along ``direction_body`` (unit, body frame), m^2."""

@@ -332,6 +332,44 @@ def projected_width(xy, dx, dy):
     return hi - lo
 
 
+@njit(cache=True)
+def projected_width_halves(half1, half2, dx, dy):
+    """:func:`projected_width` of the whole rod given as its two halves (n, 2) each (the
+    shared node O counted twice, which changes neither bound)."""
+    lo = np.inf
+    hi = -np.inf
+    for h in range(2):
+        xy = half1 if h == 0 else half2
+        for i in range(xy.shape[0]):
+            p = -dy * xy[i, 0] + dx * xy[i, 1]
+            if p < lo:
+                lo = p
+            if p > hi:
+                hi = p
+    return hi - lo
+
+
+@njit(cache=True)
+def world_nodes(half1, half2, x, y, psi):
+    """The whole rod (2n - 1, 2) from tip 2 over O to tip 1, in the inertial frame for O at
+    (x, y) (m) and the pitch psi (rad): the body-frame halves rotated by psi and shifted."""
+    n = half1.shape[0]
+    c = np.cos(psi)
+    s = np.sin(psi)
+    out = np.empty((2 * n - 1, 2))
+    for i in range(n):
+        bx = half2[n - 1 - i, 0]
+        by = half2[n - 1 - i, 1]
+        out[i, 0] = x + (bx * c - by * s)
+        out[i, 1] = y + (bx * s + by * c)
+    for i in range(1, n):
+        bx = half1[i, 0]
+        by = half1[i, 1]
+        out[n - 1 + i, 0] = x + (bx * c - by * s)
+        out[n - 1 + i, 1] = y + (bx * s + by * c)
+    return out
+
+
 # --------------------------------------------------------------------------------------
 # A half rod hanging on its cord: shape-tension iteration (Sec. V)
 # --------------------------------------------------------------------------------------
@@ -378,6 +416,24 @@ def hanging_half(theta0, alpha, d, b, w, pnode, ax, ay, k, h0, damping_force, rt
     Jacobian. Converged when the largest angle update is below rtol (rad). Returns
     (theta, tension, status, iterations, min_pivot).
     """
+    follower = False
+    for i in range(pnode.shape[0]):
+        if pnode[i] != 0.0:
+            follower = True
+            break
+    if not follower:
+        return _hanging_half_dead(theta0, alpha, d, b, w, pnode, ax, ay, k, h0,
+                                  damping_force, rtol, maxiter)
+    return _hanging_half_follower(theta0, alpha, d, b, w, pnode, ax, ay, k, h0,
+                                  damping_force, rtol, maxiter)
+
+
+@njit(cache=True)
+def _hanging_half_reference(theta0, alpha, d, b, w, pnode, ax, ay, k, h0, damping_force, rtol,
+                            maxiter):
+    """:func:`hanging_half` composed of the elastica kernels (``elastica_residual``, the
+    tridiagonal or dense Jacobian, ``solve_tridiagonal``): the slow reference of its two
+    fast paths (tests/unit/test_kernels.py)."""
     theta = theta0.copy()
     m = theta.shape[0]
     max_step = 0.5
@@ -432,5 +488,211 @@ def hanging_half(theta0, alpha, d, b, w, pnode, ax, ay, k, h0, damping_force, rt
         if big < rtol:
             fx, fy, t, h, ex, ey = _cord_pull(theta, d, ax, ay, k, h0, damping_force)
             diag, off = elastica_jacobian_tridiagonal(theta, d, b, fx, fy, w, pnode)
+            return theta, t, STATUS_CONVERGED, it, min_pivot(diag, off)
+    return theta, 0.0, STATUS_MAXITER, maxiter, 0.0
+
+
+@njit(cache=True)
+def _dead_iteration(theta, alpha, d, kb, w, pb, ax, ay, k, h0, damping_force, bend, cs, sn,
+                    px, py, r, diag):
+    """One evaluation of :func:`hanging_half`'s system at theta: the cord's pull (as
+    ``_cord_pull``), the residual with all loads (``elastica_residual``, normal load pb per
+    segment) and the diagonal of the dead-load Jacobian (``elastica_jacobian_tridiagonal``)
+    into r and diag, with the angles' cosines and sines (cs, sn) computed once and shared.
+    Returns (t, h, ex, ey)."""
+    m = theta.shape[0]
+    tx = 0.0
+    ty = 0.0
+    for j in range(m):
+        cs[j] = np.cos(theta[j])
+        sn[j] = np.sin(theta[j])
+        tx += d * cs[j]
+        ty += d * sn[j]
+    ex = ax - tx
+    ey = ay - ty
+    h = np.hypot(ex, ey)
+    ex /= h
+    ey /= h
+    t = cord_tension(h, h0, k, damping_force)
+    for j in range(m):
+        px[j] = -d * pb[j] * sn[j]
+        py[j] = d * pb[j] * cs[j] - d * w
+    sx = t * ex
+    sy = t * ey
+    for q in range(m - 1, -1, -1):
+        if m == 1:
+            g = 2.0 * (theta[0] - alpha)
+        elif q == 0:
+            g = 2.0 * (theta[0] - alpha) - (theta[1] - theta[0])
+        elif q == m - 1:
+            g = theta[q] - theta[q - 1]
+        else:
+            g = (theta[q] - theta[q - 1]) - (theta[q + 1] - theta[q])
+        exq = sx + 0.5 * px[q]
+        eyq = sy + 0.5 * py[q]
+        r[q] = kb * g - d * (-sn[q] * exq + cs[q] * eyq)
+        diag[q] = bend[q] + d * (cs[q] * exq + sn[q] * eyq)
+        sx += px[q]
+        sy += py[q]
+    return t, h, ex, ey
+
+
+@njit(cache=True)
+def _hanging_half_dead(theta0, alpha, d, b, w, pnode, ax, ay, k, h0, damping_force, rtol,
+                       maxiter):
+    """:func:`hanging_half` without a normal load (tridiagonal Jacobian), with its work
+    arrays allocated once and each angle's cosine and sine computed once an iteration; the
+    same operations in the same order as the composition of ``_cord_pull``,
+    ``elastica_residual``, ``elastica_jacobian_tridiagonal`` and three ``solve_tridiagonal``
+    (bit for bit: tests/unit/test_kernels.py)."""
+    theta = theta0.copy()
+    m = theta.shape[0]
+    max_step = 0.5
+    kb = b / d
+    bend = _bending_diagonal(m, kb)
+    off = np.full(max(m - 1, 0), -kb)
+    pb = np.empty(m)
+    for j in range(m):
+        pb[j] = 0.5 * (pnode[j] + pnode[j + 1])
+    cs = np.empty(m)
+    sn = np.empty(m)
+    px = np.empty(m)
+    py = np.empty(m)
+    r = np.empty(m)
+    diag = np.empty(m)
+    v0 = np.empty(m)
+    v1 = np.empty(m)
+    c = np.empty(m)
+    z = np.empty(m)
+    y0 = np.empty(m)
+    y1 = np.empty(m)
+    step = np.empty(m)
+    for it in range(1, maxiter + 1):
+        t, h, ex, ey = _dead_iteration(theta, alpha, d, kb, w, pb, ax, ay, k, h0,
+                                       damping_force, bend, cs, sn, px, py, r, diag)
+        kk = k if (h > h0 and t > 0.0) else 0.0
+        s1 = np.sqrt(kk)
+        s2 = np.sqrt(t / h)
+        for j in range(m):
+            nx = -sn[j]
+            ny = cs[j]
+            v0[j] = s1 * d * (nx * ex + ny * ey)
+            v1[j] = s2 * d * (-nx * ey + ny * ex)
+        # Thomas algorithm (solve_tridiagonal) for the three right-hand sides at once
+        beta = diag[0]
+        z[0] = -r[0] / beta
+        y0[0] = v0[0] / beta
+        y1[0] = v1[0] / beta
+        for q in range(1, m):
+            o = off[q - 1]
+            c[q] = o / beta
+            beta = diag[q] - o * c[q]
+            z[q] = (-r[q] - o * z[q - 1]) / beta
+            y0[q] = (v0[q] - o * y0[q - 1]) / beta
+            y1[q] = (v1[q] - o * y1[q - 1]) / beta
+        for q in range(m - 2, -1, -1):
+            z[q] -= c[q + 1] * z[q + 1]
+            y0[q] -= c[q + 1] * y0[q + 1]
+            y1[q] -= c[q + 1] * y1[q + 1]
+        c00 = 1.0 + v0 @ y0
+        c01 = v0 @ y1
+        c11 = 1.0 + v1 @ y1
+        g0 = v0 @ z
+        g1 = v1 @ z
+        det = c00 * c11 - c01 * c01
+        a0 = (c11 * g0 - c01 * g1) / det
+        a1 = (c00 * g1 - c01 * g0) / det
+        big = 0.0
+        for j in range(m):
+            step[j] = z[j] - a0 * y0[j] - a1 * y1[j]
+            a = abs(step[j])
+            if not np.isfinite(a):
+                return theta, t, STATUS_NONFINITE, it, 0.0
+            if a > big:
+                big = a
+        scale = max_step / big if big > max_step else 1.0
+        for j in range(m):
+            theta[j] += step[j] * scale if big > max_step else step[j]
+        if big < rtol:
+            t, h, ex, ey = _dead_iteration(theta, alpha, d, kb, w, pb, ax, ay, k, h0,
+                                           damping_force, bend, cs, sn, px, py, r, diag)
+            return theta, t, STATUS_CONVERGED, it, min_pivot(diag, off)
+    return theta, 0.0, STATUS_MAXITER, maxiter, 0.0
+
+
+@njit(cache=True)
+def _hanging_half_follower(theta0, alpha, d, b, w, pnode, ax, ay, k, h0, damping_force, rtol,
+                           maxiter):
+    """:func:`hanging_half` with a normal (follower) load: the dense Jacobian of
+    ``elastica_jacobian_dense`` plus the cord's rank-2 term, LU-solved, with each angle's
+    cosine and sine computed once an iteration and sin(theta_l - theta_k) from them (equal
+    to the reference's to rounding: tests/unit/test_kernels.py)."""
+    theta = theta0.copy()
+    m = theta.shape[0]
+    max_step = 0.5
+    kb = b / d
+    d2 = d * d
+    bend = _bending_diagonal(m, kb)
+    pb = np.empty(m)
+    for j in range(m):
+        pb[j] = 0.5 * (pnode[j] + pnode[j + 1])
+    cs = np.empty(m)
+    sn = np.empty(m)
+    px = np.empty(m)
+    py = np.empty(m)
+    r = np.empty(m)
+    diag = np.empty(m)
+    v0 = np.empty(m)
+    v1 = np.empty(m)
+    jac = np.empty((m, m))
+    off = np.full(max(m - 1, 0), -kb)
+    for it in range(1, maxiter + 1):
+        t, h, ex, ey = _dead_iteration(theta, alpha, d, kb, w, pb, ax, ay, k, h0,
+                                       damping_force, bend, cs, sn, px, py, r, diag)
+        kk = k if (h > h0 and t > 0.0) else 0.0
+        s1 = np.sqrt(kk)
+        s2 = np.sqrt(t / h)
+        for j in range(m):
+            nx = -sn[j]
+            ny = cs[j]
+            v0[j] = s1 * d * (nx * ex + ny * ey)
+            v1[j] = s2 * d * (-nx * ey + ny * ex)
+        # the dense Jacobian: dead part (tip force and weight), follower part, cord term
+        sx = t * ex
+        sy = t * ey
+        for q in range(m - 1, -1, -1):
+            eyq = sy - 0.5 * d * w
+            for j in range(m):
+                jac[q, j] = 0.0
+            jac[q, q] = bend[q] + d * (cs[q] * sx + sn[q] * eyq)
+            if q + 1 < m:
+                jac[q, q + 1] = -kb
+                jac[q + 1, q] = -kb
+            sy -= d * w
+        ss = 0.0
+        sc = 0.0
+        for q in range(m - 1, -1, -1):
+            jac[q, q] -= d2 * (cs[q] * ss - sn[q] * sc)
+            for j in range(q + 1, m):
+                jac[q, j] += d2 * pb[j] * (sn[j] * cs[q] - cs[j] * sn[q])
+            ss += pb[q] * sn[q]
+            sc += pb[q] * cs[q]
+        for i in range(m):
+            for j in range(m):
+                jac[i, j] += v0[i] * v0[j] + v1[i] * v1[j]
+        step = np.linalg.solve(jac, -r)
+        big = 0.0
+        for j in range(m):
+            a = abs(step[j])
+            if not np.isfinite(a):
+                return theta, t, STATUS_NONFINITE, it, 0.0
+            if a > big:
+                big = a
+        if big > max_step:
+            step *= max_step / big
+        theta += step
+        if big < rtol:
+            t, h, ex, ey = _dead_iteration(theta, alpha, d, kb, w, pb, ax, ay, k, h0,
+                                           damping_force, bend, cs, sn, px, py, r, diag)
             return theta, t, STATUS_CONVERGED, it, min_pivot(diag, off)
     return theta, 0.0, STATUS_MAXITER, maxiter, 0.0

@@ -51,6 +51,24 @@ def sim1(coupling):
     return fsi, nofsi, summarize(fsi.series), summarize(nofsi.series)
 
 
+#: the vortex method's random-walk seeds of the ensemble statements: one run of the chaotic
+#: flow is one draw, which a change of rounding anywhere redraws
+ENSEMBLE_SEEDS = (0, 1, 2, 3)
+
+
+@pytest.fixture
+def sim1_ensemble(coupling, sim1):
+    """Simulation 1 over 10 s with FSI for each seed of ENSEMBLE_SEEDS (the first is
+    sim1's run), run once per coupling: a list of (run, summary)."""
+    key = ("ensemble", coupling)
+    if key not in _RUNS:
+        runs = [sim1[0]] + [run_scenario("paper1", 10.0, aero="vortex", fidelity="fast",
+                                         coupling=coupling, seed=seed)
+                            for seed in ENSEMBLE_SEEDS[1:]]
+        _RUNS[key] = [(r, summarize(r.series)) for r in runs]
+    return _RUNS[key]
+
+
 def rim_depth(snap):
     body = snap["body_shape"]
     return -0.5 * (body[0, 1] + body[-1, 1])
@@ -123,19 +141,25 @@ def test_smoke_vertical_velocity_increases_from_rest(sim1, coupling):
 
 @couplings(unsteady="disagreement: C_D near 4 s is about 6 in the unsteady coupling's "
            "start from rest (docs/paper-comparison.md)")
-def test_cd_is_about_1_to_1_2_near_4_s(sim1):
-    t = sim1[0].series["t"]
-    cd = sim1[0].series["drag_coefficient"]
-    assert 0.9 < cd[np.argmin(np.abs(t - 4.0))] < 1.3
+def test_cd_is_about_1_to_1_2_near_4_s(sim1_ensemble):
+    # "near 4 s": the mean over 3.5-4.5 s, averaged over the seeds (a single sample of one
+    # run is one draw of the flow's noise: 1.17-1.35 at 4.0 s over seeds 0-5)
+    means = []
+    for run, _ in sim1_ensemble:
+        t, cd = run.series["t"], run.series["drag_coefficient"]
+        means.append(cd[(t >= 3.5) & (t <= 4.5)].mean())
+    assert 0.9 < np.mean(means) < 1.3
 
 
 @couplings(quasi_steady="disagreement: C_D's largest value over 1-10 s is one of several of "
-           "similar size and falls outside 4.5-5.5 s (6.3 s at the fast fidelity, 6.6 s at the "
-           "paper's; docs/paper-comparison.md)",
+           "similar size; it falls within 4.5-5.5 s in 1 of 4 seeds (2.0-7.7 s over seeds "
+           "0-5; docs/paper-comparison.md)",
            unsteady="disagreement: the unsteady coupling's C_D peaks near 1 s "
            "(docs/paper-comparison.md)")
-def test_cd_peaks_near_5_s(sim1):
-    assert 4.5 < sim1[2]["drag_coefficient_peak_time"] < 5.5
+def test_cd_peaks_near_5_s(sim1_ensemble):
+    # the peak is a property of the model if most seeds put it near 5 s
+    near = [4.5 < summary["drag_coefficient_peak_time"] < 5.5 for _, summary in sim1_ensemble]
+    assert sum(near) > len(near) / 2
 
 
 @couplings(quasi_steady="disagreement: without the flow's added mass the canopy reaches 2.2 "

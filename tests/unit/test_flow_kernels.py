@@ -189,3 +189,38 @@ def test_sheet_principal_value_on_its_own_midpoints_does_not_depend_on_rounding(
     nudged = nodes + 1e-12 * np.random.default_rng(0).standard_normal(nodes.shape)
     np.testing.assert_allclose(tangential(nudged), u0, atol=1e-9)
     assert np.all(np.abs(u0) < 0.45)
+
+
+def test_bound_impulse_kernel_matches_numpy(rng):
+    from parachute_env.flow.loads import bound_impulse
+    from tests.reference import bound_impulse_numpy
+
+    for m in (1, 5, 40):
+        nodes = rng.normal(size=(m + 1, 2))
+        gamma = rng.normal(size=m + 1)
+        lin, ang = bound_impulse(nodes, gamma)
+        lin_ref, ang_ref = bound_impulse_numpy(nodes, gamma)
+        np.testing.assert_allclose(lin, lin_ref, rtol=1e-13, atol=1e-14)
+        assert ang == pytest.approx(ang_ref, rel=1e-13, abs=1e-14)
+
+
+def test_self_intersection_box_prefilter_agrees_with_testing_all_pairs(rng):
+    # the bounding-box rejection skips only pairs that cannot meet
+    def all_pairs(xy):
+        m = len(xy) - 1
+        return any(kernels._segments_intersect(*xy[i], *xy[i + 1], *xy[j], *xy[j + 1])
+                   for i in range(m) for j in range(i + 2, m))
+
+    crossing = 0
+    for k in range(600):
+        n = int(rng.integers(4, 12))
+        if k % 3 == 0:  # straight at any angle, and barely bent
+            c, s = np.cos(k), np.sin(k)
+            xy = np.column_stack([np.linspace(0, 1, n), 1e-9 * rng.normal(size=n)]) \
+                @ np.array([[c, s], [-s, c]])
+        else:
+            xy = np.cumsum(rng.normal(size=(n, 2)), axis=0)
+        expected = all_pairs(xy)
+        crossing += expected
+        assert kernels.polyline_self_intersects(xy) == expected
+    assert 50 < crossing < 550  # both outcomes exercised

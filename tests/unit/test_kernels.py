@@ -194,3 +194,47 @@ def test_hanging_half_matches_fixed_point_of_shape_and_tension(follower):
         tip = shape.tip
     np.testing.assert_allclose(th, shape.segment_angle, atol=1e-10)
     assert tension == pytest.approx(t, rel=1e-10)
+
+
+@pytest.mark.parametrize("follower", [False, True])
+def test_hanging_half_fast_paths_match_the_reference_composition(rng, follower):
+    # the dead-load path shares each angle's cosine and sine and solves its three
+    # tridiagonal systems at once: the same operations, equal bit for bit; the follower
+    # path takes sin(theta_l - theta_k) from them: equal to rounding
+    m, d = 32, 20.0 / 32
+    converged = 0
+    for _ in range(40):
+        q = rng.normal(size=m + 1) * 30.0 - 50.0 if follower else np.zeros(m + 1)
+        args = (0.05 * rng.standard_normal(m), 0.1 * rng.standard_normal(), d,
+                4.8e6 * rng.uniform(0.1, 2.0), 17.6, q, rng.uniform(-5.0, 5.0),
+                -40.0 + rng.uniform(-5.0, 5.0), 4e4 * rng.uniform(0.5, 2.0), 38.0,
+                100.0 * rng.standard_normal(), 1e-10, 50)
+        fast = kernels.hanging_half(*args)
+        ref = kernels._hanging_half_reference(*args)
+        assert fast[2] == ref[2] and fast[3] == ref[3]
+        converged += fast[2] == kernels.STATUS_CONVERGED
+        if follower:
+            np.testing.assert_allclose(fast[0], ref[0], rtol=0, atol=1e-13)
+            assert fast[1] == pytest.approx(ref[1], rel=1e-12, abs=1e-9)
+            assert fast[4] == pytest.approx(ref[4], rel=1e-12)
+        else:
+            np.testing.assert_array_equal(fast[0], ref[0])
+            assert fast[1:] == ref[1:]
+    assert converged >= 30
+
+
+def test_world_nodes_and_the_width_of_the_halves_match_numpy(rng):
+    n = 9
+    half1 = np.cumsum(rng.normal(size=(n, 2)), axis=0)
+    half1 -= half1[0]
+    half2 = np.cumsum(rng.normal(size=(n, 2)), axis=0)
+    half2 -= half2[0]
+    whole = np.concatenate([half2[::-1], half1[1:]])
+    psi, x, y = 0.7, 3.0, -4.0
+    rot = np.array([[np.cos(psi), -np.sin(psi)], [np.sin(psi), np.cos(psi)]])
+    np.testing.assert_allclose(kernels.world_nodes(half1, half2, x, y, psi),
+                               np.array([x, y]) + whole @ rot.T, rtol=0, atol=1e-13)
+    for angle in np.linspace(0.0, 2.0 * np.pi, 7):
+        dx, dy = np.cos(angle), np.sin(angle)
+        assert kernels.projected_width_halves(half1, half2, dx, dy) == \
+            kernels.projected_width(whole, dx, dy)

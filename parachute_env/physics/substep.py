@@ -1,0 +1,283 @@
+"""One staggered substep of the mechanics (Sec. V) as a single numba call.
+
+:meth:`parachute_env.simulator.Simulator._substep` advances the rigid-body ODE (Eqs. 12-15,
+17, 26-28), solves the quasi-static shape of both halves (Eqs. 7, 29, with the cord in the
+equilibrium), runs the corrector pass and conserves the canopy's generalized momentum across
+the jump of its shape entries (docs/model.md, section 7). Its Python reference,
+``Simulator._substep_reference``, makes some thirty small NumPy and numba calls a substep;
+:func:`staggered_substep` makes the same computation in one call, with the same kernels
+(:func:`parachute_env.physics.dynamics.integrate`,
+:func:`parachute_env.physics.kernels.hanging_half`, ``canopy_properties``) and the
+momentum-conserving jump written out in scalars (:func:`jump`). The aerodynamic model's
+advance stays in Python (step 3).
+
+The kernel changes nothing when it fails: it returns a status, and the simulator redoes the
+substep with the reference, which raises the package's error, or (a shape that the Newton
+solve misses) takes the robust fallback solver.
+
+All quantities in SI units; the shape entries are the float view (8,) of a
+:data:`parachute_env.physics.dynamics.BODY` record (air mass kg, inertia kg m^2, centre of
+mass m (2), rod ends m (2, 2)).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from ..aero.force_law import AERO_LOADS
+from ..records import field_slice
+from . import dynamics as dyn
+from . import kernels
+
+__all__ = ["SUBSTEP_OK", "SUBSTEP_REDO", "body_nodes", "jump", "kinetic_energy",
+           "staggered_substep", "substep_count"]
+
+SUBSTEP_OK = 0
+#: the kernel did not finish (ODE or shape solve failed, or a non-finite state): redo the
+#: substep with the Python reference
+SUBSTEP_REDO = 1
+
+# where the fields lie in the float view of the MECHANICS record
+_ROD_MASS = field_slice(dyn.MECHANICS, "rod_mass").start
+_CARGO_MASS = field_slice(dyn.MECHANICS, "cargo_mass").start
+_K = field_slice(dyn.MECHANICS, "cord_stiffness").start
+_REST0 = field_slice(dyn.MECHANICS, "rest_length").start
+_BODY0 = field_slice(dyn.MECHANICS, "body").start
+_RATE0 = field_slice(dyn.MECHANICS, "body_rate").start
+_AM0 = field_slice(dyn.MECHANICS, "aero").start + field_slice(AERO_LOADS, "added_mass").start
+_N_BODY = dyn.BODY.itemsize // 8
+# the BODY entries
+_AIR, _INERTIA, _COMX, _COMY = 0, 1, 2, 3
+_END1X, _END1Y, _END2X, _END2Y = 4, 5, 6, 7
+
+
+@njit(cache=True)
+def kinetic_energy(y, e, rod_mass, cargo_mass, wx, wy):
+    """Kinetic energy (J) of the rigid canopy with the shape entries ``e`` (8,), its
+    entrained air (relative to the wind (wx, wy), m/s) and the cargo, for the state y
+    (:func:`parachute_env.physics.dynamics.kinetic_energy`, in scalars)."""
+    cs = math.cos(y[2])
+    sn = math.sin(y[2])
+    cx = cs * e[_COMX] - sn * e[_COMY]
+    cy = sn * e[_COMX] + cs * e[_COMY]
+    vx, vy, om = y[5], y[6], y[7]
+    rvx = vx - wx
+    rvy = vy - wy
+    hm = 0.5 * rod_mass
+    ha = 0.5 * e[_AIR]
+    hc = 0.5 * cargo_mass
+    return (hm * vx * vx + hm * vy * vy + rod_mass * om * (cx * vy - cy * vx)
+            + 0.5 * e[_INERTIA] * om * om + (ha * rvx * rvx + ha * rvy * rvy)
+            + (hc * y[8] * y[8] + hc * y[9] * y[9]))
+
+
+@njit(cache=True)
+def jump(y, rod_mass, cargo_mass, wx, wy, am, e_old, r_old, e_new, r_new):
+    """A jump of the shape entries and rates from (e_old, r_old) to (e_new, r_new), in
+    place on y (docs/model.md section 7).
+
+    The velocities are remapped to conserve the canopy's linear momentum
+    (m_r + m_a) V + m_r (omega ez x c + dc/dt) and its rigid angular momentum
+    I omega + m_r c x V. The angular momentum of the deformation motion itself is not
+    carried over (its transfer, explicit, destabilizes damped cords at small steps). Captured
+    air was at rest in the wind; released air leaves with the canopy's velocity. The
+    added-mass tensor ``am`` (3, 3) of the aerodynamic model is on both sides: its momentum
+    A (V - wind, omega) is carried through unchanged. The change of kinetic energy goes to
+    the mass-change work y[11]."""
+    kin_old = kinetic_energy(y, e_old, rod_mass, cargo_mass, wx, wy)
+    cs = math.cos(y[2])
+    sn = math.sin(y[2])
+    vx, vy, om = y[5], y[6], y[7]
+    cox = cs * e_old[_COMX] - sn * e_old[_COMY]
+    coy = sn * e_old[_COMX] + cs * e_old[_COMY]
+    cnx = cs * e_new[_COMX] - sn * e_new[_COMY]
+    cny = sn * e_new[_COMX] + cs * e_new[_COMY]
+    rox = cs * r_old[_COMX] - sn * r_old[_COMY]
+    roy = sn * r_old[_COMX] + cs * r_old[_COMY]
+    rnx = cs * r_new[_COMX] - sn * r_new[_COMY]
+    rny = sn * r_new[_COMX] + cs * r_new[_COMY]
+    mr = rod_mass
+    m_new = e_new[_AIR]
+    kept = min(e_old[_AIR], m_new)
+    linx = mr * (vx - om * coy + rox) + kept * (vx - wx) + m_new * wx - mr * rnx
+    liny = mr * (vy + om * cox + roy) + kept * (vy - wy) + m_new * wy - mr * rny
+    ang = e_old[_INERTIA] * om + mr * (cox * vy - coy * vx)
+    any_am = False
+    for i in range(3):
+        for j in range(3):
+            if am[i, j] != 0.0:
+                any_am = True
+    if any_am:
+        linx += am[0, 0] * vx + am[0, 1] * vy + am[0, 2] * om
+        liny += am[1, 0] * vx + am[1, 1] * vy + am[1, 2] * om
+        ang += am[2, 0] * vx + am[2, 1] * vy + am[2, 2] * om
+    ax, ay, alpha = dyn.solve_mass_matrix(mr + m_new, -mr * cny, mr * cnx, e_new[_INERTIA],
+                                          am, linx, liny, ang)
+    y[5] = ax
+    y[6] = ay
+    y[7] = alpha
+    y[11] += kinetic_energy(y, e_new, rod_mass, cargo_mass, wx, wy) - kin_old
+
+
+@njit(cache=True)
+def substep_count(flat, y, params, dt, safety, cord_stiffness, cargo_mass):
+    """Staggered substeps for a step dt (``Simulator.substeps``): the stiffest of the pitch
+    mode under the cord torques and the cords' axial modes, resolved with
+    omega dt <= safety."""
+    c = dyn.cord_forces(y, params)
+    t1, t2 = c.tension
+    b = _BODY0
+    lever = (math.hypot(flat[b + _END1X], flat[b + _END1Y]) * t1
+             + math.hypot(flat[b + _END2X], flat[b + _END2Y]) * t2)
+    k2 = 2.0 * cord_stiffness
+    omega2 = max(lever / flat[b + _INERTIA], k2 / cargo_mass,
+                 k2 / (flat[_ROD_MASS] + flat[b + _AIR]))
+    return min(1000, max(1, math.ceil(dt * math.sqrt(omega2) / safety)))
+
+
+@njit(cache=True)
+def body_nodes(th, seg, psi):
+    """Nodes (n, 2) of a half rod of segment length seg (m) with absolute segment angles th
+    (rad), in the body frame of the pitch psi (rad): rod_nodes(th, seg) @ rotation(psi),
+    in scalars (NumPy's matrix product may fuse multiply-adds, depending on its BLAS)."""
+    out = np.empty((th.shape[0] + 1, 2))
+    _rod_to_body(th, seg, math.cos(psi), math.sin(psi), out)
+    return out
+
+
+@njit(cache=True)
+def _rod_to_body(th, seg, cs, sn, out):
+    """body_nodes into ``out``, with (cos, sin) of the pitch given."""
+    xy = kernels.rod_nodes(th, seg)
+    for j in range(xy.shape[0]):
+        out[j, 0] = xy[j, 0] * cs + xy[j, 1] * sn
+        out[j, 1] = xy[j, 0] * -sn + xy[j, 1] * cs
+
+
+@njit(cache=True)
+def _solve_shape(y, params, guess, load, tau, seg, bending, weight, damping_coef, rtol,
+                 maxiter, theta_out, half1, half2):
+    """Both halves' quasi-static shapes for the state y (``Simulator._solve_shape``); False
+    if a Newton solve failed (the reference then takes the robust solver)."""
+    p = params[0]
+    psi = y[2]
+    relx = y[3] - y[0]
+    rely = y[4] - y[1]
+    cords = dyn._cord_state(y, p, tau)
+    cs = math.cos(psi)
+    sn = math.sin(psi)
+    for i in range(2):
+        alpha = psi + (0.0 if i == 0 else math.pi)
+        damping = damping_coef * cords.rigid_rate[i]
+        theta0 = guess[i] + alpha
+        th, _, status, _, pivot = kernels.hanging_half(
+            theta0, alpha, seg, bending, weight, load[i], relx, rely, p.cord_stiffness,
+            p.rest_length[i], damping, rtol, maxiter)
+        if status != kernels.STATUS_CONVERGED or not pivot > 0.0:
+            return False
+        theta_out[i] = th - alpha
+        _rod_to_body(th, seg, cs, sn, half1 if i == 0 else half2)
+    return True
+
+
+@njit(cache=True)
+def _entries(half1, half2, rho, air_density, entrained_air, e, props):
+    """The shape's mass properties (``canopy_properties``: props (7,)) and its entries e (8,)
+    of the BODY record (``Simulator._shape_entries``)."""
+    m, cx, cy, inertia, vol, rim, area = kernels.canopy_properties(half1, half2, rho)
+    props[0] = m
+    props[1] = cx
+    props[2] = cy
+    props[3] = inertia
+    props[4] = vol
+    props[5] = rim
+    props[6] = area
+    e[_AIR] = air_density * max(vol, 0.0) if entrained_air else 0.0
+    e[_INERTIA] = inertia
+    e[_COMX] = cx
+    e[_COMY] = cy
+    n = half1.shape[0] - 1
+    e[_END1X] = half1[n, 0]
+    e[_END1Y] = half1[n, 1]
+    e[_END2X] = half2[n, 0]
+    e[_END2Y] = half2[n, 1]
+
+
+@njit(cache=True)
+def staggered_substep(y0, params, flat, theta_rel, load, dt, h_hint, passes, last_diff,
+                      last_dt, seg, bending, weight, damping_coef, rho, air_density,
+                      entrained_air, wx, wy, ode_rtol, ode_atol, max_ode_substeps, shape_rtol,
+                      max_shape_iterations):
+    """Steps 1-2 of one staggered substep of dt seconds (``Simulator._substep_reference``).
+
+    ``params``/``flat``: the MECHANICS record array of one and its float view (the same
+    memory); ``theta_rel`` (2, m): the halves' segment angles relative to their clamps;
+    ``load`` (2, n): the pressure load per node of each half, N/m; ``last_diff`` (8,) and
+    ``last_dt``: the last backward difference of the shape entries and its dt (last_dt = 0:
+    none). On success the record holds the new shape's mass, entries and rates.
+
+    Returns (status, y, h_next, theta, half1, half2, props, diff): the state (13,), the
+    ODE's next trial step (s), the new relative angles, the halves' nodes (n, 2) in the body
+    frame, the shape's ``canopy_properties`` (7,) and the entries' backward difference (8,).
+    """
+    nb = _N_BODY
+    saved = flat.copy()
+    n = theta_rel.shape[1] + 1
+    theta = theta_rel.copy()
+    half1 = np.empty((n, 2))
+    half2 = np.empty((n, 2))
+    props = np.empty(7)
+    entries = np.empty(nb)
+    diff = np.empty(nb)
+    entries_old = flat[_BODY0:_BODY0 + nb].copy()
+    am = flat[_AM0:_AM0 + 9].reshape(3, 3).copy()
+    mc = flat[_CARGO_MASS]
+    y = y0.copy()
+    h_next = h_hint
+    start = y0
+    guess = theta_rel
+    for k in range(passes + 1):
+        y, h_next, _, status = dyn.integrate(start, params, dt, h_hint, ode_rtol, ode_atol,
+                                             max_ode_substeps)
+        ok = status == dyn.ODE_OK
+        if ok:
+            for i in range(y.shape[0]):
+                if not math.isfinite(y[i]):
+                    ok = False
+        new_theta = np.empty_like(theta_rel)
+        if ok:
+            ok = _solve_shape(y, params, guess, load, dt, seg, bending, weight, damping_coef,
+                              shape_rtol, max_shape_iterations, new_theta, half1, half2)
+        if not ok:
+            flat[:] = saved
+            return SUBSTEP_REDO, y, h_next, theta, half1, half2, props, diff
+        theta = new_theta
+        guess = theta
+        _entries(half1, half2, rho, air_density, entrained_air, entries, props)
+        for j in range(nb):
+            diff[j] = (entries[j] - entries_old[j]) / dt
+        if k < passes:
+            start = y0.copy()
+            rate_old = flat[_RATE0:_RATE0 + nb].copy()
+            jump(start, props[0], mc, wx, wy, am, entries_old, rate_old, entries_old, diff)
+            flat[_RATE0:_RATE0 + nb] = diff
+    rates_old = flat[_RATE0:_RATE0 + nb].copy()
+    rates = diff.copy()
+    if last_dt > 0.0:
+        # Simulator._midpoint_rates: linear extrapolation of the backward differences
+        w = 2.0 * dt / (dt + last_dt)
+        for j in range(nb):
+            rates[j] = diff[j] + (diff[j] - last_diff[j]) * w
+    e_start = entries_old + dt * rates_old
+    jump(y, props[0], mc, wx, wy, am, e_start, rates_old, entries, rates)
+    for i in range(y.shape[0]):
+        if not math.isfinite(y[i]):
+            flat[:] = saved
+            return SUBSTEP_REDO, y, h_next, theta, half1, half2, props, diff
+    flat[_ROD_MASS] = props[0]
+    flat[_BODY0:_BODY0 + nb] = entries
+    flat[_RATE0:_RATE0 + nb] = rates
+    return SUBSTEP_OK, y, h_next, theta, half1, half2, props, diff

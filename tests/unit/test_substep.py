@@ -1,0 +1,135 @@
+"""The fused staggered substep (physics/substep.py) against the simulator's Python
+reference, and its momentum-conserving jump against the conservation law it implements."""
+
+import numpy as np
+import pytest
+
+from parachute_env.physics import dynamics as dyn
+from parachute_env.physics import substep
+from parachute_env.simulator import Simulator
+from tests.reference import canopy_momentum_numpy
+
+
+def _trajectory(fused, simulation, steps, aero="lumped", options=None, **aero_options):
+    sim = Simulator.paper(simulation, aero=aero, options=options,
+                          aero_options=aero_options or None)
+    sim._fused = fused
+    rows = []
+    for k in range(steps):
+        rest = (40.0 * (1.0 + 0.05 * np.sin(0.1 * k)), 40.0) if 20 <= k < 60 else None
+        st = sim.step(0.1, rest_lengths=rest)
+        rows.append(np.concatenate([[st.time, st.pitch, st.pitch_rate], st.canopy_velocity,
+                                    st.cargo_velocity, st.tension, st.shape.ravel(),
+                                    list(sim.energy().values())]))
+    return np.array(rows)
+
+
+@pytest.mark.parametrize("simulation", [1, 2])
+def test_fused_substep_is_the_reference_bit_for_bit_in_lumped_mode(simulation):
+    # the same kernels in the same order: equal to the last bit, riser moves included
+    np.testing.assert_array_equal(_trajectory(True, simulation, 120),
+                                  _trajectory(False, simulation, 120))
+
+
+def test_fused_substep_is_the_reference_bit_for_bit_with_the_vortex_flow():
+    # pressure load on the rod (the follower path of the shape solve) and the flow's
+    # added-mass tensor in the jump
+    a = _trajectory(True, 1, 25, aero="vortex", seed=3)
+    b = _trajectory(False, 1, 25, aero="vortex", seed=3)
+    np.testing.assert_array_equal(a, b)
+
+
+def test_a_kernel_that_cannot_finish_changes_nothing():
+    # one Newton iteration is too few for the shape solve: the kernel reports it and
+    # leaves the parameter record as it was
+    sim = Simulator.paper(1)
+    sim.step(0.1)
+    p, o = sim.params, sim.options
+    before = sim._flat.copy()
+    status, *_ = substep.staggered_substep(
+        sim._y, sim._params, sim._flat, sim._theta_rel, sim._zero_loads, 0.05, sim._h_hint,
+        1, sim._last_diff[0], sim._last_diff[1], sim._seg, p.bending_stiffness, sim._weight,
+        p.cord_damping, p.rod_density, p.air_density, True, 0.0, 0.0, o.ode_rtol, o.ode_atol,
+        o.max_ode_substeps, o.shape_rtol, 1)
+    assert status == substep.SUBSTEP_REDO
+    np.testing.assert_array_equal(sim._flat, before)
+
+
+def test_a_substep_the_kernel_gives_up_is_redone_by_the_reference(monkeypatch):
+    kernel = substep.staggered_substep
+    calls = []
+
+    def every_third_fails(*args):
+        calls.append(1)
+        if len(calls) % 3 == 0:  # as the kernel does when it fails: nothing changed
+            flat = args[2]
+            saved = flat.copy()
+            out = kernel(*args)
+            flat[:] = saved
+            return (substep.SUBSTEP_REDO, *out[1:])
+        return kernel(*args)
+
+    monkeypatch.setattr(substep, "staggered_substep", every_third_fails)
+    sim = Simulator.paper(2)
+    fused = _rows(sim, 30)
+    ref = Simulator.paper(2)
+    ref._fused = False
+    np.testing.assert_array_equal(fused, _rows(ref, 30))
+
+
+def _rows(sim, steps):
+    return np.array([np.concatenate([[s.pitch, s.pitch_rate], s.canopy_velocity, s.tension])
+                     for s in (sim.step(0.1) for _ in range(steps))])
+
+
+def test_substep_count_is_the_reference():
+    sim = Simulator.paper(2)
+    for _ in range(20):
+        sim.step(0.1)
+        fused = sim.substeps(0.1)
+        sim._fused = False
+        assert sim.substeps(0.1) == fused
+        sim._fused = True
+
+
+@pytest.mark.parametrize("with_added_mass", [False, True])
+def test_jump_conserves_the_canopys_momentum_and_books_the_energy(with_added_mass):
+    rng = np.random.default_rng(7)
+    wind = np.array([1.5, -0.3])
+    am = np.zeros((3, 3))
+    if with_added_mass:
+        a = rng.normal(size=(3, 3))
+        am = 800.0 * (a @ a.T + np.eye(3))
+    for _ in range(20):
+        y = rng.normal(size=dyn.N_STATE)
+        e_old, e_new = rng.normal(size=8), rng.normal(size=8)
+        e_old[[0, 1]] = rng.uniform(50.0, 500.0, 2)  # air mass and inertia > 0
+        e_new[[0, 1]] = e_old[[0, 1]] * rng.uniform(0.5, 1.5, 2)
+        r_old, r_new = rng.normal(size=8), rng.normal(size=8)
+        rod = 36.0
+        lin0, ang0 = canopy_momentum_numpy(y, e_old, r_old, rod, wind, am)
+        # air captured in the jump enters at rest relative to the wind (no momentum
+        # relative to it)
+        y1 = y.copy()
+        kin0 = substep.kinetic_energy(y, e_old, rod, 700.0, *wind)
+        substep.jump(y1, rod, 700.0, *wind, am, e_old, r_old, e_new, r_new)
+        lin1, ang1 = canopy_momentum_numpy(y1, e_new, r_new, rod, wind, am)
+        kept = min(e_old[0], e_new[0])
+        lost = e_old[0] - kept  # released air leaves with the canopy's velocity
+        expected = lin0 - lost * (y[5:7] - wind)
+        np.testing.assert_allclose(lin1, expected, rtol=1e-10, atol=1e-9)
+        # the rigid angular momentum (the deformation's own is not carried over)
+        assert ang1 == pytest.approx(ang0, rel=1e-10, abs=1e-9)
+        np.testing.assert_array_equal(y1[[0, 1, 2, 3, 4, 8, 9, 10, 12]],
+                                      y[[0, 1, 2, 3, 4, 8, 9, 10, 12]])
+        kin1 = substep.kinetic_energy(y1, e_new, rod, 700.0, *wind)
+        assert y1[11] - y[11] == pytest.approx(kin1 - kin0, rel=1e-12, abs=1e-9)
+
+
+def test_kinetic_energy_kernel_is_the_numpy_formula():
+    rng = np.random.default_rng(3)
+    wind = np.array([0.7, 0.2])
+    for _ in range(50):
+        y, e = rng.normal(size=dyn.N_STATE), rng.normal(size=8)
+        assert substep.kinetic_energy(y, e, 36.0, 700.0, *wind) == pytest.approx(
+            dyn.kinetic_energy(y, e, 36.0, 700.0, wind), rel=1e-13, abs=1e-12)
