@@ -7,13 +7,13 @@ import ast
 __all__ = ["parse_kwargs"]
 
 
-def parse_kwargs(items) -> dict:
+def parse_kwargs(items, option: str = "--env-kwargs") -> dict:
     """{key: value} from "key=value" strings; values are Python literals where they parse
     (numbers, tuples, True), strings otherwise."""
     out = {}
     for item in items or []:
         if "=" not in item:
-            raise SystemExit(f"--env-kwargs: expected key=value, got {item!r}")
+            raise SystemExit(f"{option}: expected key=value, got {item!r}")
         key, value = item.split("=", 1)
         try:
             out[key] = ast.literal_eval(value)

@@ -3,6 +3,7 @@
 
 Run:  python train.py [--timesteps N] [--seed S] [--n-envs K] [--env-kwargs key=value ...]
                       [--out DIR] [--init-from RUN_DIR] [--resume RUN_DIR]
+                      [--hyperparams key=value ...]
       python train.py --backend rllib [--address auto|HOST:PORT] [--env-runners K]
                       [--threads-per-runner T] ...   (Ray RLlib: agents/rllib.py)
 
@@ -44,12 +45,26 @@ def learning_curve(run_dir: str, path: str):
     plt.close(fig)
 
 
+def _hyperparams(items) -> dict:
+    """``--hyperparams key=value ...``: YAML overrides; run keys that have their own option
+    are refused so that one setting has one owner."""
+    out = parse_kwargs(items, option="--hyperparams")
+    owned = {"env_kwargs": "--env-kwargs", "n_timesteps": "--timesteps", "n_envs": "--n-envs"}
+    for key in out:
+        if key in owned:
+            raise SystemExit(f"--hyperparams: set {key} with {owned[key]}")
+    return out
+
+
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--timesteps", type=int, default=None)
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--n-envs", type=int, default=None)
     parser.add_argument("--env-kwargs", nargs="*", default=None)
+    parser.add_argument("--hyperparams", nargs="*", default=None, metavar="KEY=VALUE",
+                        help="override entries of the YAML (e.g. gamma=0.995 n_steps=2048), "
+                             "as RL Zoo's option of the same name")
     parser.add_argument("--out", default=None)
     parser.add_argument("--eval-episodes", type=int, default=5)
     parser.add_argument("--init-from", default=None,
@@ -81,7 +96,8 @@ def main(argv=None):
         args.seed = seed
     else:
         config = load_hyperparams(n_timesteps=args.timesteps, n_envs=args.n_envs,
-                                  env_kwargs=parse_kwargs(args.env_kwargs))
+                                  env_kwargs=parse_kwargs(args.env_kwargs),
+                                  **_hyperparams(args.hyperparams))
         run_dir = args.out or os.path.join("runs", f"ppo_{args.seed}")
     try:
         import rich  # noqa: F401
@@ -93,7 +109,8 @@ def main(argv=None):
     train(config, args.seed, run_dir, progress_bar=progress, init_from=args.init_from,
           resume=args.resume is not None)
     learning_curve(run_dir, os.path.join(run_dir, "learning_curve.png"))
-    write_evaluation(run_dir, config, "PPO", PPOPolicy(run_dir), args.eval_episodes)
+    if args.eval_episodes > 0:
+        write_evaluation(run_dir, config, "PPO", PPOPolicy(run_dir), args.eval_episodes)
     print(f"run folder: {run_dir}")
 
 
