@@ -24,6 +24,17 @@ def test_hyperparams_keyed_by_env_id_with_overrides():
         assert key in config
 
 
+def test_train_command_line_overrides_hyperparameters_with_one_owner_each():
+    from agents.train import _hyperparams
+
+    assert _hyperparams(["gamma=0.995", "n_steps=2048"]) == {"gamma": 0.995, "n_steps": 2048}
+    for owned in ("n_envs=4", "n_timesteps=10", "env_kwargs={}"):
+        with pytest.raises(SystemExit, match="set "):
+            _hyperparams([owned])
+    with pytest.raises(SystemExit, match="--hyperparams: expected key=value"):
+        _hyperparams(["gamma"])
+
+
 @pytest.mark.slow
 def test_smoke_training_run_writes_the_run_folder(tmp_path):
     config = load_hyperparams(n_timesteps=512, n_envs=1, n_steps=128, batch_size=64,
