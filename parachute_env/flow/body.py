@@ -29,13 +29,13 @@ def check_polyline(xy, name: str = "body_xy") -> np.ndarray:
     if arr.ndim != 2 or arr.shape[1] != 2 or arr.shape[0] < 2:
         raise InvalidParameterError(name, f"array of shape {arr.shape}",
                                     "must be (n, 2) with n >= 2 points")
-    if not np.all(np.isfinite(arr)):
+    status, index = kernels.polyline_status(np.ascontiguousarray(arr))
+    if status == kernels.POLYLINE_NONFINITE:
         raise InvalidParameterError(name, "non-finite coordinates", "must be finite")
-    seg = np.hypot(*np.diff(arr, axis=0).T)
-    if np.any(seg <= 0.0):
-        raise InvalidParameterError(name, f"segment {int(np.argmin(seg))} of zero length",
+    if status == kernels.POLYLINE_ZERO_SEGMENT:
+        raise InvalidParameterError(name, f"segment {index} of zero length",
                                     "consecutive points must differ")
-    if kernels.polyline_self_intersects(np.ascontiguousarray(arr)):
+    if status == kernels.POLYLINE_CROSSES:
         raise InvalidParameterError(name, "a self-intersecting polyline",
                                     "the body must not cross itself")
     return arr

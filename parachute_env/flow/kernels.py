@@ -351,6 +351,27 @@ def _segments_intersect(ax, ay, bx, by, cx, cy, dx, dy):
     return -tol <= t <= 1.0 + tol and -tol <= s <= 1.0 + tol
 
 
+POLYLINE_OK, POLYLINE_NONFINITE, POLYLINE_ZERO_SEGMENT, POLYLINE_CROSSES = 0, 1, 2, 3
+
+
+@njit(cache=True)
+def polyline_status(xy):
+    """(status, index) of a polyline xy (n, 2): POLYLINE_NONFINITE if a coordinate is not
+    finite, POLYLINE_ZERO_SEGMENT (with the first such segment) if two consecutive points
+    coincide, POLYLINE_CROSSES if it crosses itself (:func:`polyline_self_intersects`), else
+    POLYLINE_OK."""
+    n = xy.shape[0]
+    for i in range(n):
+        if not (np.isfinite(xy[i, 0]) and np.isfinite(xy[i, 1])):
+            return POLYLINE_NONFINITE, i
+    for i in range(n - 1):
+        if not np.hypot(xy[i + 1, 0] - xy[i, 0], xy[i + 1, 1] - xy[i, 1]) > 0.0:
+            return POLYLINE_ZERO_SEGMENT, i
+    if polyline_self_intersects(xy):
+        return POLYLINE_CROSSES, -1
+    return POLYLINE_OK, -1
+
+
 @njit(cache=True)
 def polyline_self_intersects(xy):
     """True if two non-adjacent segments of the polyline xy (n, 2) intersect; a straight or

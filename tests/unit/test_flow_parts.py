@@ -119,6 +119,23 @@ def test_self_crossing_polylines_are_still_rejected():
             check_polyline(np.array(xy, dtype=float))
 
 
+def test_bad_polylines_are_refused_naming_what_is_wrong():
+    from parachute_env import InvalidParameterError
+    from parachute_env.flow.body import check_polyline
+
+    cases = (([[0, 0], [np.nan, 1], [2, 0]], "non-finite"),
+             ([[0, 0], [1, 0], [1, 0], [2, 0]], "segment 1 of zero length"),
+             ([[0, 0], [1, 0]], None))
+    for xy, message in cases:
+        if message is None:
+            check_polyline(np.array(xy, dtype=float))
+            continue
+        with pytest.raises(InvalidParameterError, match=message):
+            check_polyline(np.array(xy, dtype=float))
+    with pytest.raises(InvalidParameterError, match="must be"):
+        check_polyline(np.zeros((1, 2)))
+
+
 def test_a_flat_plate_at_incidence_given_as_many_points_runs():
     # the case: 41 collinear points at 30 deg in the standalone flow
     s = np.linspace(-0.5, 0.5, 41)
