@@ -7,8 +7,8 @@ Prints the time of one warm-started elastica solve at 64 nodes (the public
 calls per second in lumped mode (paper simulation 1, one core), the same with the Python
 reference of the fused substep (``Simulator._fused = False``, same process), and the step's
 phases: the fused substep kernel (``physics/substep.py``) and one shape solve
-(``kernels.hanging_half``), each re-timed with the arguments recorded in a run. With ``--json`` the last line
-is a JSON object with the figures.
+(``kernels.hanging_half``), each re-timed with the arguments recorded in a run. With
+``--json`` the last line is a JSON object with the figures.
 """
 
 from __future__ import annotations
