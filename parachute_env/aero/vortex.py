@@ -264,7 +264,10 @@ class VortexAero(Aerodynamics):
 
     @staticmethod
     def _rotation_velocity(body: np.ndarray, rate: float) -> np.ndarray:
-        return rate * np.column_stack([-body[:, 1], body[:, 0]])
+        out = np.empty_like(body)
+        out[:, 0] = -rate * body[:, 1]
+        out[:, 1] = rate * body[:, 0]
+        return out
 
     def reset(self, kinematics: Kinematics) -> AeroLoads:
         rng = self.rng if self.rng is not None else np.random.default_rng(self.seed)

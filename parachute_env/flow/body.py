@@ -59,10 +59,6 @@ def resample(xy, fractions, values=None):
 
 
 def panel_geometry(nodes):
-    """Collocation points (panel midpoints), unit tangents, left normals and lengths."""
-    d = np.diff(nodes, axis=0)
-    length = np.hypot(d[:, 0], d[:, 1])
-    t = d / length[:, None]
-    n = np.column_stack([-t[:, 1], t[:, 0]])
-    mid = 0.5 * (nodes[:-1] + nodes[1:])
-    return mid, t, n, length
+    """Collocation points (panel midpoints), unit tangents, left normals and lengths
+    (:func:`kernels.panel_arrays`)."""
+    return kernels.panel_arrays(np.ascontiguousarray(nodes, dtype=float))

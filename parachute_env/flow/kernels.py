@@ -480,3 +480,44 @@ def bound_impulse_sums(nodes, gamma):
         sq += (ga * (ax * ax + ay * ay) + 4.0 * gm * (mx * mx + my * my)
                + gb * (bx * bx + by * by)) * c
     return fx, fy, 0.5 * sq
+
+
+@njit(cache=True)
+def panel_arrays(nodes):
+    """Collocation points (panel midpoints) (M, 2), unit tangents (M, 2), left normals
+    (M, 2) and lengths (M,) of the panels between consecutive nodes (M + 1, 2)."""
+    m = nodes.shape[0] - 1
+    mid = np.empty((m, 2))
+    t = np.empty((m, 2))
+    n = np.empty((m, 2))
+    length = np.empty(m)
+    for j in range(m):
+        dx = nodes[j + 1, 0] - nodes[j, 0]
+        dy = nodes[j + 1, 1] - nodes[j, 1]
+        h = np.hypot(dx, dy)
+        length[j] = h
+        tx = dx / h
+        ty = dy / h
+        t[j, 0] = tx
+        t[j, 1] = ty
+        n[j, 0] = -ty
+        n[j, 1] = tx
+        mid[j, 0] = 0.5 * (nodes[j, 0] + nodes[j + 1, 0])
+        mid[j, 1] = 0.5 * (nodes[j, 1] + nodes[j + 1, 1])
+    return mid, t, n, length
+
+
+@njit(cache=True)
+def cumulative_circulation_at_midpoints(nodes, gamma, shed_from_edge0):
+    """Gamma(s) at the panel midpoints (M,): the circulation shed by edge 0 plus the bound
+    sheet's (nodal strengths ``gamma``, linear on each panel) from edge 0 to the midpoint."""
+    m = nodes.shape[0] - 1
+    out = np.empty(m)
+    before = 0.0
+    for j in range(m):
+        length = np.hypot(nodes[j + 1, 0] - nodes[j, 0], nodes[j + 1, 1] - nodes[j, 1])
+        ga = gamma[j]
+        gb = gamma[j + 1]
+        out[j] = shed_from_edge0 + before + length * (3.0 * ga + gb) / 8.0
+        before += 0.5 * length * (ga + gb)
+    return out

@@ -20,7 +20,6 @@ import numpy as np
 from ..errors import SimulationError
 from ..physics.kernels import projected_width
 from . import kernels
-from .body import panel_geometry
 
 __all__ = ["FlowLoads", "bound_impulse", "cumulative_circulation", "flow_loads",
            "pressure_jump"]
@@ -77,12 +76,10 @@ def bound_impulse(nodes, gamma):
 
 def cumulative_circulation(nodes, gamma, shed_from_edge0):
     """Gamma(s) at the panel midpoints: the circulation shed by edge 0 plus the bound
-    sheet's from edge 0 to s."""
-    _, _, _, length = panel_geometry(nodes)
-    ga, gb = gamma[:-1], gamma[1:]
-    full = 0.5 * length * (ga + gb)
-    before = np.concatenate([[0.0], np.cumsum(full)[:-1]])
-    return shed_from_edge0 + before + length * (3 * ga + gb) / 8.0
+    sheet's from edge 0 to s (:func:`kernels.cumulative_circulation_at_midpoints`)."""
+    return kernels.cumulative_circulation_at_midpoints(
+        np.ascontiguousarray(nodes, dtype=float), np.ascontiguousarray(gamma, dtype=float),
+        float(shed_from_edge0))
 
 
 def pressure_jump(geometry, sheet, slip, cumulative, cumulative_old, dt, density, point):

@@ -224,3 +224,22 @@ def test_self_intersection_box_prefilter_agrees_with_testing_all_pairs(rng):
         crossing += expected
         assert kernels.polyline_self_intersects(xy) == expected
     assert 50 < crossing < 550  # both outcomes exercised
+
+
+def test_panel_geometry_and_cumulative_circulation_kernels_match_numpy(rng):
+    nodes = np.cumsum(rng.normal(size=(13, 2)), axis=0)
+    gamma = rng.normal(size=13)
+    mid, t, n, length = kernels.panel_arrays(nodes)
+    d = np.diff(nodes, axis=0)
+    ref_length = np.hypot(d[:, 0], d[:, 1])
+    np.testing.assert_allclose(length, ref_length, rtol=1e-15)
+    np.testing.assert_allclose(t, d / ref_length[:, None], rtol=1e-15)
+    np.testing.assert_allclose(n, np.column_stack([-t[:, 1], t[:, 0]]), rtol=1e-15)
+    np.testing.assert_allclose(mid, 0.5 * (nodes[:-1] + nodes[1:]), rtol=1e-15)
+    # Gamma(s) at the midpoints: edge 0's shed circulation plus the sheet's integral there
+    ga, gb = gamma[:-1], gamma[1:]
+    full = 0.5 * ref_length * (ga + gb)
+    before = np.concatenate([[0.0], np.cumsum(full)[:-1]])
+    ref = 0.7 + before + ref_length * (3 * ga + gb) / 8.0
+    np.testing.assert_allclose(kernels.cumulative_circulation_at_midpoints(nodes, gamma, 0.7),
+                               ref, rtol=1e-13, atol=1e-13)
