@@ -200,15 +200,24 @@ def train(config: dict, seed: int, run_dir: str, progress_bar: bool = True,
 
 class PPOPolicy:
     """A trained run folder (``model.zip`` and ``vecnormalize.pkl``) with SB3's ``predict``,
-    normalizing observations with the saved statistics."""
+    normalizing observations with the saved statistics; ``steps``: its checkpoint after that
+    many environment steps instead (``checkpoints/ppo_<steps>_steps.zip`` and
+    ``ppo_vecnormalize_<steps>_steps.pkl``)."""
 
-    def __init__(self, path: str):
+    def __init__(self, path: str, steps: int | None = None):
         from stable_baselines3 import PPO
         from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
 
-        self.model = PPO.load(os.path.join(path, "model.zip"), device="cpu")
+        if steps is None:
+            model, stats = os.path.join(path, "model.zip"), os.path.join(path, "vecnormalize.pkl")
+        else:
+            folder = os.path.join(path, "checkpoints")
+            model = os.path.join(folder, f"ppo_{steps}_steps.zip")
+            stats = os.path.join(folder, f"ppo_vecnormalize_{steps}_steps.pkl")
+            if not os.path.exists(model):
+                raise FileNotFoundError(f"no checkpoint after {steps} steps in {folder}")
+        self.model = PPO.load(model, device="cpu")
         self.norm = None
-        stats = os.path.join(path, "vecnormalize.pkl")
         if os.path.exists(stats):
             # SB3's own loader, on a placeholder env with the same spaces (never stepped)
             placeholder = DummyVecEnv([make_env_fn({"aero": "lumped"}, 0)])

@@ -169,6 +169,15 @@ def test_training_resumes_from_its_checkpoint(tmp_path):
     assert len(_curve(run)) > before  # the learning curve continues
     saved = yaml.safe_load(open(os.path.join(run, "config_resumed.yml")))
     assert saved["resumed_from"].endswith("ppo_256_steps.zip")
+    # a checkpoint is a policy too (benchmarks/learning_curves.py evaluates each one)
+    early = PPOPolicy(run, steps=256)
+    obs = ParachuteDescentEnv(aero="lumped").reset(seed=0)[0]
+    action, _ = early.predict(obs)
+    assert action.shape == (2,) and np.all(np.isfinite(action))
+    # with the normalization statistics of its own step count, not the final ones
+    assert early.norm.obs_rms.count < PPOPolicy(run).norm.obs_rms.count
+    with pytest.raises(FileNotFoundError, match="no checkpoint after 300 steps"):
+        PPOPolicy(run, steps=300)
 
 
 def test_train_command_line_resumes_a_run(tmp_path):
