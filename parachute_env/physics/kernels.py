@@ -63,6 +63,19 @@ def rod_nodes(theta, d):
 
 
 @njit(cache=True)
+def _bending_gradient(theta, alpha, k):
+    """d/dtheta[k] of the bending energy, times d / B (see the module docstring)."""
+    m = theta.shape[0]
+    if m == 1:
+        return 2.0 * (theta[0] - alpha)
+    if k == 0:
+        return 2.0 * (theta[0] - alpha) - (theta[1] - theta[0])
+    if k == m - 1:
+        return theta[k] - theta[k - 1]
+    return (theta[k] - theta[k - 1]) - (theta[k + 1] - theta[k])
+
+
+@njit(cache=True)
 def elastica_residual(theta, alpha, d, b, fx, fy, w, pnode):
     """Residual R (N m) of the discrete cantilever equilibrium (see module docstring)."""
     m = theta.shape[0]
@@ -72,15 +85,7 @@ def elastica_residual(theta, alpha, d, b, fx, fy, w, pnode):
     sy = fy
     kb = b / d
     for k in range(m - 1, -1, -1):
-        # bending gradient
-        if m == 1:
-            g = 2.0 * (theta[0] - alpha)
-        elif k == 0:
-            g = 2.0 * (theta[0] - alpha) - (theta[1] - theta[0])
-        elif k == m - 1:
-            g = theta[k] - theta[k - 1]
-        else:
-            g = (theta[k] - theta[k - 1]) - (theta[k + 1] - theta[k])
+        g = _bending_gradient(theta, alpha, k)
         ex = sx + 0.5 * px[k]
         ey = sy + 0.5 * py[k]
         r[k] = kb * g - d * (-np.sin(theta[k]) * ex + np.cos(theta[k]) * ey)
@@ -520,14 +525,7 @@ def _dead_iteration(theta, alpha, d, kb, w, pb, ax, ay, k, h0, damping_force, be
     sx = t * ex
     sy = t * ey
     for q in range(m - 1, -1, -1):
-        if m == 1:
-            g = 2.0 * (theta[0] - alpha)
-        elif q == 0:
-            g = 2.0 * (theta[0] - alpha) - (theta[1] - theta[0])
-        elif q == m - 1:
-            g = theta[q] - theta[q - 1]
-        else:
-            g = (theta[q] - theta[q - 1]) - (theta[q + 1] - theta[q])
+        g = _bending_gradient(theta, alpha, q)
         exq = sx + 0.5 * px[q]
         eyq = sy + 0.5 * py[q]
         r[q] = kb * g - d * (-sn[q] * exq + cs[q] * eyq)
