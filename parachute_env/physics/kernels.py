@@ -198,6 +198,19 @@ def min_pivot(diag, off):
 
 
 @njit(cache=True)
+def _step_size(step):
+    """The largest |entry| of a Newton step (rad); inf if one is not finite."""
+    big = 0.0
+    for j in range(step.shape[0]):
+        a = abs(step[j])
+        if not np.isfinite(a):
+            return np.inf
+        if a > big:
+            big = a
+    return big
+
+
+@njit(cache=True)
 def elastica_newton(theta0, alpha, d, b, fx, fy, w, pnode, tol, maxiter, max_step):
     """Newton iteration for the discrete cantilever, from the angles theta0.
 
@@ -207,7 +220,6 @@ def elastica_newton(theta0, alpha, d, b, fx, fy, w, pnode, tol, maxiter, max_ste
     a stable conservative equilibrium).
     """
     theta = theta0.copy()
-    m = theta.shape[0]
     follower = False
     for i in range(pnode.shape[0]):
         if pnode[i] != 0.0:
@@ -221,13 +233,9 @@ def elastica_newton(theta0, alpha, d, b, fx, fy, w, pnode, tol, maxiter, max_ste
         else:
             diag, off = elastica_jacobian_tridiagonal(theta, d, b, fx, fy, w, pnode)
             step = solve_tridiagonal(diag, off, -r)
-        big = 0.0
-        for k in range(m):
-            a = abs(step[k])
-            if not np.isfinite(a):
-                return theta, STATUS_NONFINITE, it, 0.0
-            if a > big:
-                big = a
+        big = _step_size(step)
+        if not np.isfinite(big):
+            return theta, STATUS_NONFINITE, it, 0.0
         if big > max_step:
             step *= max_step / big
         theta += step
@@ -324,8 +332,9 @@ def cup_centroid(half1, half2):
 
 
 @njit(cache=True)
-def projected_width(xy, dx, dy):
-    """Width (m) of the point set xy (n, 2) seen along the unit direction (dx, dy)."""
+def _projection_bounds(xy, dx, dy):
+    """Smallest and largest coordinate of the points xy (n, 2) across the unit direction
+    (dx, dy)."""
     lo = np.inf
     hi = -np.inf
     for i in range(xy.shape[0]):
@@ -334,6 +343,13 @@ def projected_width(xy, dx, dy):
             lo = p
         if p > hi:
             hi = p
+    return lo, hi
+
+
+@njit(cache=True)
+def projected_width(xy, dx, dy):
+    """Width (m) of the point set xy (n, 2) seen along the unit direction (dx, dy)."""
+    lo, hi = _projection_bounds(xy, dx, dy)
     return hi - lo
 
 
@@ -341,17 +357,9 @@ def projected_width(xy, dx, dy):
 def projected_width_halves(half1, half2, dx, dy):
     """:func:`projected_width` of the whole rod given as its two halves (n, 2) each (the
     shared node O counted twice, which changes neither bound)."""
-    lo = np.inf
-    hi = -np.inf
-    for h in range(2):
-        xy = half1 if h == 0 else half2
-        for i in range(xy.shape[0]):
-            p = -dy * xy[i, 0] + dx * xy[i, 1]
-            if p < lo:
-                lo = p
-            if p > hi:
-                hi = p
-    return hi - lo
+    lo1, hi1 = _projection_bounds(half1, dx, dy)
+    lo2, hi2 = _projection_bounds(half2, dx, dy)
+    return max(hi1, hi2) - min(lo1, lo2)
 
 
 @njit(cache=True)
@@ -480,13 +488,9 @@ def _hanging_half_reference(theta0, alpha, d, b, w, pnode, ax, ay, k, h0, dampin
             a0 = (c11 * g0 - c01 * g1) / det
             a1 = (c00 * g1 - c01 * g0) / det
             step = z - a0 * y0 - a1 * y1
-        big = 0.0
-        for j in range(m):
-            a = abs(step[j])
-            if not np.isfinite(a):
-                return theta, t, STATUS_NONFINITE, it, 0.0
-            if a > big:
-                big = a
+        big = _step_size(step)
+        if not np.isfinite(big):
+            return theta, t, STATUS_NONFINITE, it, 0.0
         if big > max_step:
             step *= max_step / big
         theta += step
@@ -495,6 +499,30 @@ def _hanging_half_reference(theta0, alpha, d, b, w, pnode, ax, ay, k, h0, dampin
             diag, off = elastica_jacobian_tridiagonal(theta, d, b, fx, fy, w, pnode)
             return theta, t, STATUS_CONVERGED, it, min_pivot(diag, off)
     return theta, 0.0, STATUS_MAXITER, maxiter, 0.0
+
+
+@njit(cache=True)
+def _segment_means(pnode):
+    """The mean of each segment's two node values (pnode (m + 1,) -> (m,))."""
+    m = pnode.shape[0] - 1
+    pb = np.empty(m)
+    for j in range(m):
+        pb[j] = 0.5 * (pnode[j] + pnode[j + 1])
+    return pb
+
+
+@njit(cache=True)
+def _cord_vectors(d, k, h0, t, h, ex, ey, cs, sn, v0, v1):
+    """The cord's rank-2 Jacobian term v0 v0^T + v1 v1^T of :func:`hanging_half` (axial
+    stiffness while taut, geometric stiffness T / h), into v0 and v1, from the segments'
+    cosines and sines."""
+    s1 = np.sqrt(k if (h > h0 and t > 0.0) else 0.0)
+    s2 = np.sqrt(t / h)
+    for j in range(cs.shape[0]):
+        nx = -sn[j]
+        ny = cs[j]
+        v0[j] = s1 * d * (nx * ex + ny * ey)
+        v1[j] = s2 * d * (-nx * ey + ny * ex)
 
 
 @njit(cache=True)
@@ -549,9 +577,7 @@ def _hanging_half_dead(theta0, alpha, d, b, w, pnode, ax, ay, k, h0, damping_for
     kb = b / d
     bend = _bending_diagonal(m, kb)
     off = np.full(max(m - 1, 0), -kb)
-    pb = np.empty(m)
-    for j in range(m):
-        pb[j] = 0.5 * (pnode[j] + pnode[j + 1])
+    pb = _segment_means(pnode)
     cs = np.empty(m)
     sn = np.empty(m)
     px = np.empty(m)
@@ -568,14 +594,7 @@ def _hanging_half_dead(theta0, alpha, d, b, w, pnode, ax, ay, k, h0, damping_for
     for it in range(1, maxiter + 1):
         t, h, ex, ey = _dead_iteration(theta, alpha, d, kb, w, pb, ax, ay, k, h0,
                                        damping_force, bend, cs, sn, px, py, r, diag)
-        kk = k if (h > h0 and t > 0.0) else 0.0
-        s1 = np.sqrt(kk)
-        s2 = np.sqrt(t / h)
-        for j in range(m):
-            nx = -sn[j]
-            ny = cs[j]
-            v0[j] = s1 * d * (nx * ex + ny * ey)
-            v1[j] = s2 * d * (-nx * ey + ny * ex)
+        _cord_vectors(d, k, h0, t, h, ex, ey, cs, sn, v0, v1)
         # Thomas algorithm (solve_tridiagonal) for the three right-hand sides at once
         beta = diag[0]
         z[0] = -r[0] / beta
@@ -631,9 +650,7 @@ def _hanging_half_follower(theta0, alpha, d, b, w, pnode, ax, ay, k, h0, damping
     kb = b / d
     d2 = d * d
     bend = _bending_diagonal(m, kb)
-    pb = np.empty(m)
-    for j in range(m):
-        pb[j] = 0.5 * (pnode[j] + pnode[j + 1])
+    pb = _segment_means(pnode)
     cs = np.empty(m)
     sn = np.empty(m)
     px = np.empty(m)
@@ -647,14 +664,7 @@ def _hanging_half_follower(theta0, alpha, d, b, w, pnode, ax, ay, k, h0, damping
     for it in range(1, maxiter + 1):
         t, h, ex, ey = _dead_iteration(theta, alpha, d, kb, w, pb, ax, ay, k, h0,
                                        damping_force, bend, cs, sn, px, py, r, diag)
-        kk = k if (h > h0 and t > 0.0) else 0.0
-        s1 = np.sqrt(kk)
-        s2 = np.sqrt(t / h)
-        for j in range(m):
-            nx = -sn[j]
-            ny = cs[j]
-            v0[j] = s1 * d * (nx * ex + ny * ey)
-            v1[j] = s2 * d * (-nx * ey + ny * ex)
+        _cord_vectors(d, k, h0, t, h, ex, ey, cs, sn, v0, v1)
         # the dense Jacobian: dead part (tip force and weight), follower part, cord term
         sx = t * ex
         sy = t * ey
@@ -679,13 +689,9 @@ def _hanging_half_follower(theta0, alpha, d, b, w, pnode, ax, ay, k, h0, damping
             for j in range(m):
                 jac[i, j] += v0[i] * v0[j] + v1[i] * v1[j]
         step = np.linalg.solve(jac, -r)
-        big = 0.0
-        for j in range(m):
-            a = abs(step[j])
-            if not np.isfinite(a):
-                return theta, t, STATUS_NONFINITE, it, 0.0
-            if a > big:
-                big = a
+        big = _step_size(step)
+        if not np.isfinite(big):
+            return theta, t, STATUS_NONFINITE, it, 0.0
         if big > max_step:
             step *= max_step / big
         theta += step
