@@ -84,10 +84,10 @@ def test_smoke_replay_runs_complete(sim1):
 @couplings(quasi_steady=pytest.mark.xfail(
                strict=False, reason="at the edge: since the sheet's principal-value fix the "
                "paper's coupling's C_D noise about its trend is about half the paper's 0.1, on "
-               "the factor-two bound: 0.050 at the fast fidelity in a session that compiles the "
-               "kernels afresh, 0.063 in one that loads them from numba's cache (the chaotic "
-               "flow amplifies their last bits), 0.046 at the paper fidelity "
-               "(docs/paper-comparison.md)"),
+               "the factor-two bound: 0.044-0.060 over seeds 0-5 at the fast fidelity, seed 0 "
+               "on either side of 0.05 as numba's kernels compile afresh or load from its "
+               "cache (the chaotic flow amplifies their last bits), 0.046 at the paper "
+               "fidelity (docs/paper-comparison.md)"),
            unsteady="disagreement: the unsteady coupling's C_D noise about its trend is "
            "0.3-0.5, 3-5 times the paper's 0.1: its loads change at each flow step, where the "
            "paper's are means over 100 flow iterations at a fixed shape "
