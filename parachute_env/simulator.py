@@ -16,6 +16,11 @@ Each call of :meth:`Simulator.step` advances the system by ``dt`` seconds in thr
 3. the aerodynamic model, advanced with the new geometry and velocities.
 
 docs/model.md, section 7, explains why this makes the step second order in dt.
+
+Steps 1-2 of a substep run as one numba call (:func:`parachute_env.physics.substep.
+staggered_substep`); ``Simulator._substep_reference`` is the same computation call by call,
+equal to it bit for bit, and takes over where the kernel cannot finish (the robust shape
+solver, the package's errors).
 """
 
 from __future__ import annotations
