@@ -100,6 +100,8 @@ def jump(y, rod_mass, cargo_mass, wx, wy, am, e_old, r_old, e_new, r_new):
     rnx = cs * r_new[_COMX] - sn * r_new[_COMY]
     rny = sn * r_new[_COMX] + cs * r_new[_COMY]
     mr = rod_mass
+    # Eqs. (17), (27)-(28): d(m V)/dt with m = m0 + rho_A V(t) integrated across the jump;
+    # the rotation with I(t) of Eq. (16)
     m_new = e_new[_AIR]
     kept = min(e_old[_AIR], m_new)
     linx = mr * (vx - om * coy + rox) + kept * (vx - wx) + m_new * wx - mr * rnx
