@@ -178,8 +178,8 @@ def test_vertical_velocity_flattens_near_5_s(sim1):
 
 @pytest.mark.parametrize("coupling", [pytest.param(QS, id=QS, marks=pytest.mark.xfail(
     strict=True, reason="disagreement: the standard deviation of C_D over the last 50 flow "
-    "iterations is 0.43-0.45 at the fast fidelity (2000 vortices, the paper: 6000; 0.23 at "
-    "the paper fidelity), and our "
+    "iterations is 0.40-0.47 at the fast fidelity (seeds 0-3; 2000 vortices, the paper: "
+    "6000; 0.23 at the paper fidelity), and our "
     "viscous method's loads vary from flow step to flow step more than KDP12's "
     "(docs/paper-comparison.md)"))])
 def test_cd_iteration_noise_is_the_papers_0_1(sim1):
