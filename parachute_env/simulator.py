@@ -381,19 +381,8 @@ class Simulator:
         o = self.options
         if o.substep_safety is None:
             return 1
-        flat, y = self._flat, self._y
-        if self._fused:
-            return fused.substep_count(flat, y, self._params, dt, o.substep_safety,
-                                       self.params.cord_stiffness, self.params.cargo_mass)
-        tension = dyn.cord_forces(y, self._params).tension
-        body = flat[_BODY]
-        ends = body[_ENDS]
-        lever = (math.hypot(ends[0], ends[1]) * tension[0]
-                 + math.hypot(ends[2], ends[3]) * tension[1])
-        k2 = 2.0 * self.params.cord_stiffness
-        omega2 = max(lever / body[_INERTIA], k2 / self.params.cargo_mass,
-                     k2 / (flat[_ROD_MASS] + body[_AIR_MASS]))
-        return min(1000, max(1, math.ceil(dt * math.sqrt(omega2) / o.substep_safety)))
+        return fused.substep_count(self._flat, self._y, self._params, dt, o.substep_safety,
+                                   self.params.cord_stiffness, self.params.cargo_mass)
 
     def _substep(self, dt: float):
         if not self._fused or not self._fused_substep(dt):
@@ -485,7 +474,8 @@ class Simulator:
     def _kinetic(self, y, entries, rod_mass):
         """Kinetic energy (J) of canopy, entrained air (relative to the wind) and cargo for
         the shape entries ``entries`` (:func:`physics.dynamics.kinetic_energy`)."""
-        return dyn.kinetic_energy(y, entries, rod_mass, self.params.cargo_mass, self._wind)
+        return dyn.kinetic_energy(y, entries, rod_mass, self.params.cargo_mass,
+                                  self._wind[0], self._wind[1])
 
     # ------------------------------------------------------------------ outputs
     def _make_state(self) -> SimState:

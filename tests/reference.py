@@ -157,3 +157,15 @@ def canopy_momentum_numpy(y, entries, rates, rod_mass, wind, added_mass):
         + added_mass[:2] @ w
     ang = entries[1] * om + rod_mass * (c[0] * v[1] - c[1] * v[0]) + added_mass[2] @ w
     return lin, ang
+
+
+def kinetic_energy_numpy(y, body, rod_mass, cargo_mass, wind):
+    """Kinetic energy (J) of the rigid canopy with the shape entries ``body`` (BODY float
+    view (8,)), its entrained air relative to the wind, and the cargo, in array operations."""
+    v, om = y[5:7], y[7]
+    rot = np.array([[np.cos(y[2]), -np.sin(y[2])], [np.sin(y[2]), np.cos(y[2])]])
+    c = rot @ body[2:4]
+    rv = v - wind
+    return float(0.5 * rod_mass * v @ v + rod_mass * om * (c[0] * v[1] - c[1] * v[0])
+                 + 0.5 * body[1] * om * om + 0.5 * body[0] * rv @ rv
+                 + 0.5 * cargo_mass * y[8:10] @ y[8:10])

@@ -38,7 +38,6 @@ from numba import njit
 
 from ..aero.force_law import AERO_LOADS, acceleration_reaction, aero_force
 from ..records import field_slice
-from .canopy import rotation
 from .kernels import cord_tension
 
 __all__ = ["BODY", "MECHANICS", "N_STATE", "CordState", "cord_forces", "integrate",
@@ -73,7 +72,7 @@ MECHANICS = np.dtype([
 # the shape entries' float view (a BODY record as a vector of 8)
 _AIR_MASS = field_slice(BODY, "air_mass").start
 _INERTIA = field_slice(BODY, "inertia").start
-_COM = field_slice(BODY, "com")
+_COM_X = field_slice(BODY, "com").start
 
 # state: 10 mechanical entries, then the accumulated work (J) of the aerodynamic loads, of the
 # mass-matrix change (entrained air and rod mass redistribution) and of the cords' damping
@@ -181,17 +180,25 @@ def solve_mass_matrix(mt, a02, a12, inertia, am, r0, r1, r2):
             (c02 * r0 + c12 * r1 + c22 * r2) / det)
 
 
-def kinetic_energy(y, body, rod_mass, cargo_mass, wind) -> float:
+@njit(cache=True)
+def kinetic_energy(y, body, rod_mass, cargo_mass, wx, wy):
     """Kinetic energy (J) of the rigid canopy (rod of mass rod_mass with the shape entries
-    ``body``, the float view (8,) of a BODY record), its entrained air (relative to the wind)
-    and the cargo for the state y. The time derivative of this is ``rhs``'s ``dkin``."""
-    v = y[5:7]
-    om = y[7]
-    c = rotation(y[2]) @ body[_COM]
-    rv = v - wind
-    return float(0.5 * rod_mass * v @ v + rod_mass * om * (c[0] * v[1] - c[1] * v[0])
-                 + 0.5 * body[_INERTIA] * om * om + 0.5 * body[_AIR_MASS] * rv @ rv
-                 + 0.5 * cargo_mass * y[8:10] @ y[8:10])
+    ``body``, the float view (8,) of a BODY record), its entrained air (relative to the wind
+    (wx, wy), m/s) and the cargo for the state y. The time derivative of this is ``rhs``'s
+    ``dkin``."""
+    cs = np.cos(y[2])
+    sn = np.sin(y[2])
+    cx = cs * body[_COM_X] - sn * body[_COM_X + 1]
+    cy = sn * body[_COM_X] + cs * body[_COM_X + 1]
+    vx, vy, om = y[5], y[6], y[7]
+    rvx = vx - wx
+    rvy = vy - wy
+    hm = 0.5 * rod_mass
+    ha = 0.5 * body[_AIR_MASS]
+    hc = 0.5 * cargo_mass
+    return (hm * vx * vx + hm * vy * vy + rod_mass * om * (cx * vy - cy * vx)
+            + 0.5 * body[_INERTIA] * om * om + (ha * rvx * rvx + ha * rvy * rvy)
+            + (hc * y[8] * y[8] + hc * y[9] * y[9]))
 
 
 @njit(cache=True)

@@ -32,8 +32,8 @@ from ..records import field_slice
 from . import dynamics as dyn
 from . import kernels
 
-__all__ = ["SUBSTEP_OK", "SUBSTEP_REDO", "body_nodes", "jump", "kinetic_energy",
-           "staggered_substep", "substep_count"]
+__all__ = ["SUBSTEP_OK", "SUBSTEP_REDO", "body_nodes", "jump", "staggered_substep",
+           "substep_count"]
 
 SUBSTEP_OK = 0
 #: the kernel did not finish (ODE or shape solve failed, or a non-finite state): redo the
@@ -43,8 +43,6 @@ SUBSTEP_REDO = 1
 # where the fields lie in the float view of the MECHANICS record
 _ROD_MASS = field_slice(dyn.MECHANICS, "rod_mass").start
 _CARGO_MASS = field_slice(dyn.MECHANICS, "cargo_mass").start
-_K = field_slice(dyn.MECHANICS, "cord_stiffness").start
-_REST0 = field_slice(dyn.MECHANICS, "rest_length").start
 _BODY0 = field_slice(dyn.MECHANICS, "body").start
 _RATE0 = field_slice(dyn.MECHANICS, "body_rate").start
 _AM0 = field_slice(dyn.MECHANICS, "aero").start + field_slice(AERO_LOADS, "added_mass").start
@@ -52,26 +50,6 @@ _N_BODY = dyn.BODY.itemsize // 8
 # the BODY entries
 _AIR, _INERTIA, _COMX, _COMY = 0, 1, 2, 3
 _END1X, _END1Y, _END2X, _END2Y = 4, 5, 6, 7
-
-
-@njit(cache=True)
-def kinetic_energy(y, e, rod_mass, cargo_mass, wx, wy):
-    """Kinetic energy (J) of the rigid canopy with the shape entries ``e`` (8,), its
-    entrained air (relative to the wind (wx, wy), m/s) and the cargo, for the state y
-    (:func:`parachute_env.physics.dynamics.kinetic_energy`, in scalars)."""
-    cs = math.cos(y[2])
-    sn = math.sin(y[2])
-    cx = cs * e[_COMX] - sn * e[_COMY]
-    cy = sn * e[_COMX] + cs * e[_COMY]
-    vx, vy, om = y[5], y[6], y[7]
-    rvx = vx - wx
-    rvy = vy - wy
-    hm = 0.5 * rod_mass
-    ha = 0.5 * e[_AIR]
-    hc = 0.5 * cargo_mass
-    return (hm * vx * vx + hm * vy * vy + rod_mass * om * (cx * vy - cy * vx)
-            + 0.5 * e[_INERTIA] * om * om + (ha * rvx * rvx + ha * rvy * rvy)
-            + (hc * y[8] * y[8] + hc * y[9] * y[9]))
 
 
 @njit(cache=True)
@@ -87,7 +65,7 @@ def jump(y, rod_mass, cargo_mass, wx, wy, am, e_old, r_old, e_new, r_new):
     added-mass tensor ``am`` (3, 3) of the aerodynamic model is on both sides: its momentum
     A (V - wind, omega) is carried through unchanged. The change of kinetic energy goes to
     the mass-change work y[11]."""
-    kin_old = kinetic_energy(y, e_old, rod_mass, cargo_mass, wx, wy)
+    kin_old = dyn.kinetic_energy(y, e_old, rod_mass, cargo_mass, wx, wy)
     cs = math.cos(y[2])
     sn = math.sin(y[2])
     vx, vy, om = y[5], y[6], y[7]
@@ -121,7 +99,7 @@ def jump(y, rod_mass, cargo_mass, wx, wy, am, e_old, r_old, e_new, r_new):
     y[5] = ax
     y[6] = ay
     y[7] = alpha
-    y[11] += kinetic_energy(y, e_new, rod_mass, cargo_mass, wx, wy) - kin_old
+    y[11] += dyn.kinetic_energy(y, e_new, rod_mass, cargo_mass, wx, wy) - kin_old
 
 
 @njit(cache=True)

@@ -7,7 +7,7 @@ import pytest
 from parachute_env.physics import dynamics as dyn
 from parachute_env.physics import substep
 from parachute_env.simulator import Simulator
-from tests.reference import canopy_momentum_numpy
+from tests.reference import canopy_momentum_numpy, kinetic_energy_numpy
 
 
 def _trajectory(fused, simulation, steps, aero="lumped", options=None, **aero_options):
@@ -82,14 +82,21 @@ def _rows(sim, steps):
                      for s in (sim.step(0.1) for _ in range(steps))])
 
 
-def test_substep_count_is_the_reference():
+def test_substep_count_resolves_the_stiffest_mode():
+    # omega^2 = max(sum T_i |p_i| / I_O, 2 k / m_cargo, 2 k / (m_rod + m_air)), and
+    # ceil(dt omega / safety) substeps
     sim = Simulator.paper(2)
+    p, o = sim.params, sim.options
     for _ in range(20):
         sim.step(0.1)
-        fused = sim.substeps(0.1)
-        sim._fused = False
-        assert sim.substeps(0.1) == fused
-        sim._fused = True
+        st, shape = sim.state, sim.canopy_shape
+        lever = (np.hypot(*shape.half1[-1]) * st.tension[0]
+                 + np.hypot(*shape.half2[-1]) * st.tension[1])
+        air = p.air_density * max(shape.volume, 0.0)
+        omega2 = max(lever / shape.inertia, 2 * p.cord_stiffness / p.cargo_mass,
+                     2 * p.cord_stiffness / (shape.mass + air))
+        expected = min(1000, max(1, int(np.ceil(0.1 * np.sqrt(omega2) / o.substep_safety))))
+        assert sim.substeps(0.1) == expected
 
 
 @pytest.mark.parametrize("with_added_mass", [False, True])
@@ -111,7 +118,7 @@ def test_jump_conserves_the_canopys_momentum_and_books_the_energy(with_added_mas
         # air captured in the jump enters at rest relative to the wind (no momentum
         # relative to it)
         y1 = y.copy()
-        kin0 = substep.kinetic_energy(y, e_old, rod, 700.0, *wind)
+        kin0 = dyn.kinetic_energy(y, e_old, rod, 700.0, *wind)
         substep.jump(y1, rod, 700.0, *wind, am, e_old, r_old, e_new, r_new)
         lin1, ang1 = canopy_momentum_numpy(y1, e_new, r_new, rod, wind, am)
         kept = min(e_old[0], e_new[0])
@@ -122,7 +129,7 @@ def test_jump_conserves_the_canopys_momentum_and_books_the_energy(with_added_mas
         assert ang1 == pytest.approx(ang0, rel=1e-10, abs=1e-9)
         np.testing.assert_array_equal(y1[[0, 1, 2, 3, 4, 8, 9, 10, 12]],
                                       y[[0, 1, 2, 3, 4, 8, 9, 10, 12]])
-        kin1 = substep.kinetic_energy(y1, e_new, rod, 700.0, *wind)
+        kin1 = dyn.kinetic_energy(y1, e_new, rod, 700.0, *wind)
         assert y1[11] - y[11] == pytest.approx(kin1 - kin0, rel=1e-12, abs=1e-9)
 
 
@@ -131,5 +138,5 @@ def test_kinetic_energy_kernel_is_the_numpy_formula():
     wind = np.array([0.7, 0.2])
     for _ in range(50):
         y, e = rng.normal(size=dyn.N_STATE), rng.normal(size=8)
-        assert substep.kinetic_energy(y, e, 36.0, 700.0, *wind) == pytest.approx(
-            dyn.kinetic_energy(y, e, 36.0, 700.0, wind), rel=1e-13, abs=1e-12)
+        assert dyn.kinetic_energy(y, e, 36.0, 700.0, *wind) == pytest.approx(
+            kinetic_energy_numpy(y, e, 36.0, 700.0, wind), rel=1e-13, abs=1e-12)
