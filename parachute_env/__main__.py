@@ -25,6 +25,10 @@ def main(argv=None):
     parser.add_argument("--every", type=float, default=1.0, help="print interval, s")
     parser.add_argument("--aero", choices=("lumped", "vortex"), default="lumped")
     args = parser.parse_args(argv)
+    for name in ("seconds", "dt", "every"):
+        value = getattr(args, name)
+        if not (math.isfinite(value) and value > 0.0):
+            parser.error(f"--{name} must be a finite number > 0 (got {value})")
     sim = Simulator.paper(args.scenario, aero=args.aero)
     vortex = args.aero == "vortex"
     what = ("vortex method" if vortex

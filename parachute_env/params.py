@@ -13,6 +13,8 @@ import math
 import numbers
 from dataclasses import dataclass, fields, replace
 
+import numpy as np
+
 from .errors import InvalidParameterError
 
 __all__ = [
@@ -23,6 +25,7 @@ __all__ = [
     "check_integer",
     "check_nonnegative",
     "check_positive",
+    "check_seed",
     "check_vector",
     "paper_initial_state",
     "paper_params",
@@ -30,7 +33,10 @@ __all__ = [
 
 
 def check_finite(name: str, value: float) -> float:
-    """``value`` as a float if it is a finite real number; else InvalidParameterError."""
+    """``value`` as a float if it is a finite real number (not a bool); else
+    InvalidParameterError."""
+    if isinstance(value, (bool, np.bool_)):
+        raise InvalidParameterError(name, value, "must be a real number, not a bool")
     try:
         v = float(value)
     except (TypeError, ValueError):
@@ -63,6 +69,12 @@ def check_integer(name: str, value, minimum: int) -> int:
     if isinstance(value, bool) or not isinstance(value, numbers.Integral) or value < minimum:
         raise InvalidParameterError(name, value, f"must be an integer >= {minimum}")
     return int(value)
+
+
+def check_seed(name: str, value) -> int | None:
+    """``value`` if it is None (fresh entropy from the OS: not reproducible) or an integer
+    >= 0, the seed of a ``numpy.random.Generator``; else InvalidParameterError."""
+    return None if value is None else check_integer(name, value, 0)
 
 
 def check_vector(name: str, value, length: int = 2) -> tuple[float, ...]:

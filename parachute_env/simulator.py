@@ -169,6 +169,8 @@ class Simulator:
             raise InvalidParameterError("initial_state", initial_state,
                                         "must be an InitialState")
         self.options = options if options is not None else SolverOptions()
+        if not isinstance(self.options, SolverOptions):
+            raise InvalidParameterError("options", options, "must be a SolverOptions")
         aero_options = dict(aero_options or {})
         if coupling is not None:
             if aero != "vortex":
@@ -280,6 +282,10 @@ class Simulator:
             if a.shape != (3, 3) or not np.all(np.isfinite(a)) or not np.array_equal(a, a.T):
                 raise SimulationError(f"aerodynamic model returned a bad added-mass tensor {a}"
                                       " (must be finite, symmetric, 3 x 3)")
+        q = loads.normal_load
+        if q is not None and not (np.all(np.isfinite(q[0])) and np.all(np.isfinite(q[1]))):
+            raise SimulationError("aerodynamic model returned a non-finite pressure load on "
+                                  "the rod (normal_load)")
         rates = (0.0, 0.0, 0.0)
         aero = self._flat[_AERO]
         if dt is not None and self.aero.smooth:
@@ -330,9 +336,16 @@ class Simulator:
         for _ in range(o.max_shape_iterations):
             e = rel - tip
             h = math.hypot(e[0], e[1])
+            if not h > 0.0:  # zero or NaN: the cord has no direction
+                raise ConvergenceError(f"shape-tension iteration of half rod {i + 1}: cord "
+                                       f"{i + 1} has length {h!r} m (zero or not finite)")
             t = kernels.cord_tension(h, self._rest[i], p.cord_stiffness, damping)
-            shape = solve_cantilever(p.half_length, p.bending_stiffness, t * e / h, alpha, q,
-                                     self._weight, p.nodes_per_half, initial=shape)
+            try:
+                shape = solve_cantilever(p.half_length, p.bending_stiffness, t * e / h, alpha,
+                                         q, self._weight, p.nodes_per_half, initial=shape)
+            except InvalidParameterError as exc:  # a non-finite load from the state
+                raise ConvergenceError(f"shape-tension iteration of half rod {i + 1}: "
+                                       f"{exc}") from exc
             moved = math.hypot(*(shape.tip - tip))
             tip = shape.tip
             if moved <= o.shape_rtol * self._seg:

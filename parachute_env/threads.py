@@ -13,6 +13,8 @@ from __future__ import annotations
 
 import os
 
+from .errors import InvalidParameterError
+
 __all__ = ["limit_blas_threads"]
 
 _done = False
@@ -28,7 +30,13 @@ def limit_blas_threads() -> None:
     setting = os.environ.get("PARACHUTE_ENV_BLAS_THREADS", "1").strip().lower()
     if setting == "keep":
         return
+    try:
+        threads = max(1, int(setting))
+    except ValueError:
+        _done = False  # so that a corrected setting is taken up
+        raise InvalidParameterError("PARACHUTE_ENV_BLAS_THREADS", setting,
+                                    "must be a positive integer or 'keep'") from None
     import scipy.linalg  # noqa: F401  (load scipy's own OpenBLAS before limiting it)
     from threadpoolctl import threadpool_limits
 
-    threadpool_limits(limits=max(1, int(setting)), user_api="blas")
+    threadpool_limits(limits=threads, user_api="blas")

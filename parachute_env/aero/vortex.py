@@ -48,7 +48,13 @@ from ..errors import InvalidParameterError, SimulationError
 from ..flow import FlowConfig, VortexFlow
 from ..flow.body import check_polyline, panel_geometry
 from ..flow.loads import pressure_resultant
-from ..params import ParachuteParams, check_finite, check_integer, check_positive
+from ..params import (
+    ParachuteParams,
+    check_finite,
+    check_integer,
+    check_positive,
+    check_seed,
+)
 from ..physics.canopy import CanopyShape, rotation
 from .apparent_mass import canopy_apparent_mass, in_body_frame
 from .base import Aerodynamics, AeroLoads, Kinematics
@@ -256,6 +262,7 @@ class VortexAero(Aerodynamics):
             raise InvalidParameterError("params", params, "must be a ParachuteParams")
         if rng is not None and not isinstance(rng, np.random.Generator):
             raise InvalidParameterError("rng", rng, "must be a numpy.random.Generator")
+        seed = check_seed("seed", seed)
         self.params, self.fidelity, self.rng, self.seed = params, fidelity, rng, seed
         self.flow: VortexFlow | None = None
         self.last_flow_loads = None

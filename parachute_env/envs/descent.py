@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from typing import ClassVar
 
 import gymnasium as gym
@@ -41,7 +42,7 @@ DEFAULT_REWARD_WEIGHTS = {"pitch": 1.0, "pitch_rate": 0.5, "swing": 1.0, "swing_
 # angles and rates are measured in these units in the reward: 0.2 rad, 0.4 rad/s
 _REWARD_SCALES = {"pitch": 0.2, "pitch_rate": 0.4, "swing": 0.2, "swing_rate": 0.4}
 # each reward term's key in info
-_INFO_KEYS = {k: f"reward_{k}" for k in DEFAULT_REWARD_WEIGHTS}
+_INFO_KEYS = {k: f"reward_{k}" for k in (*DEFAULT_REWARD_WEIGHTS, "failure")}
 
 
 def swing_angle(state: SimState) -> tuple[float, float]:
@@ -50,7 +51,8 @@ def swing_angle(state: SimState) -> tuple[float, float]:
     (rx, ry), (cx, cy) = r.tolist(), state.cargo_velocity.tolist()
     vx, vy = state.canopy_velocity.tolist()
     beta = math.atan2(rx, -ry)
-    rate = (-ry * (cx - vx) + rx * (cy - vy)) / float(r @ r)
+    rr = float(r @ r)
+    rate = (-ry * (cx - vx) + rx * (cy - vy)) / rr if rr > 0.0 else math.nan
     return beta, rate
 
 
@@ -106,8 +108,10 @@ class ParachuteDescentEnv(gym.Env):
     ``{"pitch": 1, "pitch_rate": 0.5, "swing": 1, "swing_rate": 0.5, "effort": 0.1}``
     (what each scenario earns per step with each controller: the README's tables, from
     ``python -m agents.evaluate``). Each
-    term is in ``info`` as ``reward_<name>``. A physical failure ends the episode with the
-    reward ``-failure_penalty`` (default 10).
+    term is in ``info`` as ``reward_<name>`` (negative: the terms add up to the reward), with
+    ``reward_failure`` beside them. A physical failure ends the episode with the reward
+    ``-failure_penalty`` (default 10, >= 0): then ``reward_failure`` is ``-failure_penalty``
+    and the other terms are 0. ``reset`` gives every term as 0.
 
     ## Starting State
 
@@ -142,7 +146,7 @@ class ParachuteDescentEnv(gym.Env):
     fidelity="fast", coupling="unsteady", flow_force=None, control_dt=0.1,
     episode_seconds=30.0, reward_weights=None,
     actuator_stroke=0.1, actuator_rate=1.0, cord_strain_limit=10.0, failure_penalty=10.0,
-    inversion_limit=0.05, render_mode=None)``
+    inversion_limit=0.05, inversion_seconds=1.0, render_mode=None)``
 
     - ``aero``: "vortex" (default: the 2D vortex method of Sec. IV coupled to the rod,
       :mod:`parachute_env.aero.vortex`, docs/model.md section 10; an order of magnitude
@@ -180,7 +184,8 @@ class ParachuteDescentEnv(gym.Env):
     - v0: first version; vortex aerodynamics by default, lumped as an option; the
       paper's quasi-steady coupling as an option (``coupling``); the flow's force as an
       option (``flow_force``), the pressure by default in the unsteady coupling (the
-      impulse before; CHANGELOG).
+      impulse before; CHANGELOG); ``info["reward_failure"]`` (the reward terms in
+      ``info`` add up to the reward on a failure too, and ``reset`` gives them as 0).
     """
 
     metadata: ClassVar[dict] = {"render_modes": ["rgb_array", "human"], "render_fps": 10}
@@ -217,19 +222,22 @@ class ParachuteDescentEnv(gym.Env):
         self.episode_seconds = check_positive("episode_seconds", episode_seconds)
         self.max_steps = max(1, round(self.episode_seconds / self.control_dt))
         weights = dict(DEFAULT_REWARD_WEIGHTS)
+        if reward_weights is not None and not isinstance(reward_weights, Mapping):
+            raise InvalidParameterError("reward_weights", reward_weights,
+                                        f"must be a dict with keys among {sorted(weights)}")
         for key, value in (reward_weights or {}).items():
             if key not in weights:
                 raise InvalidParameterError("reward_weights", key,
                                             f"keys must be among {sorted(weights)}")
-            v = float(value)
-            if not (math.isfinite(v) and v >= 0.0):
-                raise InvalidParameterError(f"reward_weights[{key!r}]", value, "must be >= 0")
-            weights[key] = v
+            weights[key] = check_nonnegative(f"reward_weights[{key!r}]", value)
         self.reward_weights = weights
         self.actuator_stroke = check_positive("actuator_stroke", actuator_stroke)
+        if self.actuator_stroke >= 1.0:
+            raise InvalidParameterError("actuator_stroke", actuator_stroke,
+                                        "must be < 1 (a rest length cannot reach zero)")
         self.actuator_rate = check_positive("actuator_rate", actuator_rate)
         self.cord_strain_limit = check_positive("cord_strain_limit", cord_strain_limit)
-        self.failure_penalty = float(failure_penalty)
+        self.failure_penalty = check_nonnegative("failure_penalty", failure_penalty)
         self.inversion_limit = check_positive("inversion_limit", inversion_limit)
         self.inversion_seconds = check_nonnegative("inversion_seconds", inversion_seconds)
         self._inverted_since = None  # time (s) the rim rose above the limit, or None
@@ -265,8 +273,12 @@ class ParachuteDescentEnv(gym.Env):
         self._inverted_since = None
         angles = self._angles(self.sim.state)
         obs = self._observation(self.sim.state, angles)
+        if obs is None:
+            raise SimulationError(f"reset: the scenario {self.scenario!r} gave a non-finite "
+                                  "initial state")
         self._last_obs = obs
-        return obs.copy(), self._info(self.sim.state, angles, {}, None)
+        return obs.copy(), self._info(self.sim.state, angles, dict.fromkeys(_INFO_KEYS, 0.0),
+                                      None)
 
     def step(self, action):
         if self.sim is None:
@@ -290,12 +302,19 @@ class ParachuteDescentEnv(gym.Env):
             failure = self._physical_failure(state)
         self._steps += 1
         angles = self._angles(state)
+        obs = self._observation(state, angles)
+        if obs is None:  # never handed out: the episode ends on the last finite observation
+            failure = failure or "simulation: non-finite state (an observation is not finite)"
+            obs = self._last_obs
         terms = self._reward_terms(angles, a)
         if failure is None:
             reward = -sum(terms.values())
+            terms["failure"] = 0.0
         else:
+            # the terms in info add up to the reward here too
             reward = -self.failure_penalty
-        obs = self._observation(state, angles)
+            terms = dict.fromkeys(terms, 0.0)
+            terms["failure"] = self.failure_penalty
         self._last_obs = obs
         terminated = failure is not None
         truncated = (not terminated) and self._steps >= self.max_steps
@@ -364,20 +383,24 @@ class ParachuteDescentEnv(gym.Env):
                 "swing_rate": w["swing_rate"] * (swing_rate / scale["swing_rate"]) ** 2,
                 "effort": w["effort"] * float(np.dot(action, action))}
 
-    def _observation(self, state: SimState, angles) -> np.ndarray:
+    def _observation(self, state: SimState, angles) -> np.ndarray | None:
+        """The float32 observation, clipped to its bounds; None if an entry is not finite."""
         pitch, pitch_rate, swing, swing_rate = angles
         (vx, vy), (cx, cy) = state.canopy_velocity.tolist(), state.cargo_velocity.tolist()
         rest = state.rest_lengths.tolist()
-        obs = np.array([pitch, pitch_rate, swing, swing_rate, vx, vy, cx - vx, cy - vy,
-                        rest[0], rest[1], state.drag_coefficient, state.lift_coefficient])
-        # np.clip's bounds, in two ufunc calls (the simulator's state is finite)
+        values = [pitch, pitch_rate, swing, swing_rate, vx, vy, cx - vx, cy - vy, rest[0],
+                  rest[1], state.drag_coefficient, state.lift_coefficient]
+        if not math.isfinite(sum(values)):  # NaN or infinite somewhere
+            return None
+        obs = np.array(values)
+        # np.clip's bounds, in two ufunc calls
         np.maximum(obs, self._low, out=obs)
         np.minimum(obs, self._high, out=obs)
         return obs.astype(np.float32)
 
     def _info(self, state: SimState, angles, terms: dict, failure) -> dict:
         pitch, pitch_rate, swing, swing_rate = angles
-        info = {_INFO_KEYS[k]: -v for k, v in terms.items()}
+        info = {_INFO_KEYS[k]: 0.0 - v for k, v in terms.items()}  # 0.0, not -0.0
         info.update(time=state.time, pitch=pitch, pitch_rate=pitch_rate, swing=swing,
                     swing_rate=swing_rate, drag_coefficient=state.drag_coefficient,
                     drag_coefficient_2d=state.aero.get("drag_coefficient_2d"),

@@ -5,7 +5,13 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from ..errors import InvalidParameterError
-from ..params import check_finite, check_integer, check_nonnegative, check_positive
+from ..params import (
+    check_finite,
+    check_integer,
+    check_nonnegative,
+    check_positive,
+    check_seed,
+)
 
 __all__ = ["CREATION_MODES", "DIFFUSION_MODES", "EFFECTIVE_REYNOLDS", "FIDELITIES",
            "FlowConfig"]
@@ -113,12 +119,15 @@ class FlowConfig:
     def __post_init__(self):
         for name, minimum in (("n_panels", 2), ("max_vortices", 10), ("slow_interval", 1)):
             object.__setattr__(self, name, check_integer(name, getattr(self, name), minimum))
-        for name in ("core_size", "merge_distance", "merge_cell", "far_distance", "density"):
-            check_positive(name, getattr(self, name))
+        for name in ("core_size", "merge_distance", "merge_cell", "far_distance", "density",
+                     "release_height"):
+            object.__setattr__(self, name, check_positive(name, getattr(self, name)))
         if not 0.0 < check_finite("nascent_fraction", self.nascent_fraction) <= 1.0:
             raise InvalidParameterError("nascent_fraction", self.nascent_fraction,
                                         "must lie in (0, 1]")
-        check_nonnegative("viscosity", self.viscosity)
+        object.__setattr__(self, "nascent_fraction", float(self.nascent_fraction))
+        object.__setattr__(self, "viscosity", check_nonnegative("viscosity", self.viscosity))
+        object.__setattr__(self, "seed", check_seed("seed", self.seed))
         if self.far_distance <= self.merge_distance:
             raise InvalidParameterError("far_distance", self.far_distance,
                                         "must exceed merge_distance")
@@ -131,9 +140,8 @@ class FlowConfig:
         if self.creation not in CREATION_MODES:
             raise InvalidParameterError("creation", self.creation,
                                         f"must be one of {CREATION_MODES}")
-        check_positive("release_height", self.release_height)
         if self.reynolds is not None:
-            check_positive("reynolds", self.reynolds)
+            object.__setattr__(self, "reynolds", check_positive("reynolds", self.reynolds))
         if self.creation == "no_slip" and ((self.reynolds is None and self.viscosity <= 0.0)
                                            or self.diffusion != "random_walk"):
             raise InvalidParameterError(

@@ -7,7 +7,7 @@ import warnings
 import numpy as np
 
 from ..errors import BudgetWarning
-from ..params import check_positive, check_vector
+from ..params import check_finite, check_nonnegative, check_positive, check_vector
 from .body import check_polyline
 from .config import FlowConfig
 from .solver import VortexFlow
@@ -69,6 +69,8 @@ def fixed_body_history(body_xy, speed, duration, dt=None, rng=None, kick=0.2,
     xy = check_polyline(body_xy)
     speed = check_positive("speed", speed)
     duration = check_positive("duration", duration)
+    kick = check_finite("kick", kick)
+    kick_duration = check_nonnegative("kick_duration", kick_duration)
     cfg = FlowConfig(**config) if fidelity is None else FlowConfig.fidelity(fidelity, **config)
     c = float(np.ptp(xy[:, 1]))
     if c <= 0.0:

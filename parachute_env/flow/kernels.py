@@ -14,6 +14,8 @@ below about 20k vortices; a fast multipole method could replace
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from numba import njit, prange
 
@@ -427,6 +429,8 @@ def merge_in_bands(x, y, g, history, ids, cx, cy, start, cell):
             dx = wx[r] - cx
             dy = wy[r] - cy
             r2 = dx * dx + dy * dy
+            if not math.isfinite(r2):
+                continue  # no band holds it (the caller rejects non-finite positions)
             if not _below(dx, dy, r2, lo, lo2):
                 beyond = True
                 if _below(dx, dy, r2, hi, hi2):

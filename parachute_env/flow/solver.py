@@ -71,6 +71,15 @@ from .vortices import FreeVortices
 __all__ = ["FlowConfig", "FlowLoads", "VortexFlow"]
 
 
+def _check_positions(r2):
+    """Raise SimulationError unless every advected vortex's squared distance ``r2`` from
+    the origin (in the flow's length units, squared) is finite: a blown-up velocity would
+    otherwise carry NaN positions into the far field's merging."""
+    if not np.all(np.isfinite(r2)):
+        raise SimulationError(f"vortex method: {int(np.sum(~np.isfinite(r2)))} non-finite "
+                              "vortex positions after the advection")
+
+
 def _check_vec(name, value) -> np.ndarray:
     return np.array(check_vector(name, value))
 
@@ -106,6 +115,8 @@ class VortexFlow:
         self.config = config if config is not None else FlowConfig()
         if not isinstance(self.config, FlowConfig):
             raise InvalidParameterError("config", config, "must be a FlowConfig")
+        if rng is not None and not isinstance(rng, np.random.Generator):
+            raise InvalidParameterError("rng", rng, "must be a numpy.random.Generator")
         self.rng = rng if rng is not None else np.random.default_rng(self.config.seed)
         xy = check_polyline(body_xy)
         cfg = self.config
@@ -303,6 +314,7 @@ class VortexFlow:
         u_now, disp, x_adv, y_adv, r2_adv, dr2, xa, ya = step_kernels.advection_step(
             v.x, v.y, v.previous_velocity, u, w, su, sv, self._stream[0], self._stream[1],
             dt, self._step_ratio(dt), np.zeros((0, 2)) if walk is None else walk)
+        _check_positions(r2_adv)
         g = v.g
         perp = np.array([g @ disp[:, 1], -(g @ disp[:, 0])])
         ang = 0.5 * g @ dr2
@@ -340,6 +352,7 @@ class VortexFlow:
         y_adv = v.y + disp[:, 1]
         perp = np.array([g @ disp[:, 1], -(g @ disp[:, 0])])
         r2_adv = x_adv**2 + y_adv**2
+        _check_positions(r2_adv)
         ang = 0.5 * g @ (r2_adv - (v.x**2 + v.y**2))
         # 2. diffusion
         self.viscosity = self._viscosity(stream, vel_nodes)

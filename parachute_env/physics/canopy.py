@@ -30,6 +30,8 @@ from functools import cached_property
 
 import numpy as np
 
+from ..errors import InvalidParameterError
+from ..params import check_positive
 from . import kernels
 
 __all__ = ["CanopyShape", "rotation"]
@@ -64,11 +66,24 @@ class CanopyShape:
     side_area: float = field(init=False)
 
     def __post_init__(self):
+        rho = check_positive("rod_density", self.rod_density)
         h1 = np.ascontiguousarray(self.half1, dtype=float)
         h2 = np.ascontiguousarray(self.half2, dtype=float)
+        for name, h in (("half1", h1), ("half2", h2)):
+            if h.ndim != 2 or h.shape[1] != 2 or h.shape[0] < 2:
+                raise InvalidParameterError(f"{name}.shape", h.shape,
+                                            "must be an (n, 2) array of nodes, n >= 2")
+            if not np.all(np.isfinite(h)):
+                bad = int(np.sum(~np.isfinite(h)))
+                raise InvalidParameterError(name, f"<{bad} non-finite coordinates>",
+                                            "must be finite")
+        if h1.shape != h2.shape:
+            raise InvalidParameterError("half2.shape", h2.shape,
+                                        f"must be half1's, {h1.shape}")
         object.__setattr__(self, "half1", h1)
         object.__setattr__(self, "half2", h2)
-        m, cx, cy, inertia, vol, rim, area = kernels.canopy_properties(h1, h2, self.rod_density)
+        object.__setattr__(self, "rod_density", rho)
+        m, cx, cy, inertia, vol, rim, area = kernels.canopy_properties(h1, h2, rho)
         object.__setattr__(self, "mass", m)
         object.__setattr__(self, "com", np.array([cx, cy]))
         object.__setattr__(self, "inertia", inertia)

@@ -38,7 +38,9 @@ STATUS_NONFINITE = 2
 
 @njit(cache=True)
 def segment_loads(theta, d, w, pnode):
-    """Loads on each segment's midpoint, N: weight plus normal load. Returns (px, py, pbar)."""
+    """Loads on each segment's midpoint, N, for segments of length d (m) at angles theta
+    (rad): the weight d w (w in N/m) plus the normal load d pbar (the pressure of Eq. (29),
+    node values pnode in N/m, along the left normal). Returns (px, py, pbar)."""
     m = theta.shape[0]
     px = np.empty(m)
     py = np.empty(m)
@@ -313,7 +315,8 @@ def canopy_properties(half1, half2, rho):
     Body frame: origin O, x along the rod tangent at O, y along the canopy axis. Every segment
     is straight with uniform linear density rho (kg/m); the integrals are exact for that.
 
-    Returns (mass kg, com_x m, com_y m, inertia_O kg m^2, volume m^3, rim_radius m,
+    Returns (mass kg, com_x m, com_y m, inertia_O kg m^2 (Eq. (16)'s I(t), about O, of the
+    whole rod), volume m^3 (the V(t) of Eq. (17)'s entrained air rho_A V), rim_radius m,
     enclosed_area m^2): ``volume`` is the mean over the two halves of the cup volume of the
     solid of revolution of a half rod about the axis, pi |int x^2 dy|, counted positive for a
     cup that opens toward -y; ``rim_radius`` the mean over the halves of max |x|;
@@ -446,7 +449,8 @@ def world_nodes(half1, half2, x, y, psi):
 
 @njit(cache=True)
 def cord_tension(h, h0, k, damping_force):
-    """Tension (N) of an elastic cord of length h (m), rest length h0, stiffness k (N/m).
+    """Tension (N) of an elastic cord of length h (m), rest length h0 (m), stiffness k (N/m):
+    |T| = k (h - h0) of Eq. (14).
 
     The cord cannot push: zero when slack, and the damping force (N) only acts while taut.
     """
@@ -476,7 +480,13 @@ def _cord_pull(theta, d, ax, ay, k, h0, damping_force):
 @njit(cache=True)
 def hanging_half(theta0, alpha, d, b, w, pnode, ax, ay, k, h0, damping_force, rtol, maxiter,
                  hessenberg=False):
-    """Shape of a half rod whose tip hangs on an elastic cord tied at the point (ax, ay).
+    """Shape of a half rod whose tip hangs on an elastic cord tied at the point (ax, ay):
+    Eq. (7)'s quasi-static elastica with the cord of Eq. (14) at the tip.
+
+    Units: theta0 (initial segment angles) and alpha (the clamp's angle at O) in rad,
+    segment length d and anchor (ax, ay) in m (from O), bending stiffness b = EI in N m^2,
+    weight w and normal load pnode (node values, Eq. (29)) in N/m, cord stiffness k in N/m,
+    rest length h0 in m, damping_force in N.
 
     The cord is part of the equilibrium: its force k (h - h0) (+ a frozen damping force,
     N) toward the anchor depends on the tip, so Newton's method solves shape and tension

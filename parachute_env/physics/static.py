@@ -20,7 +20,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import brentq
 
-from ..errors import ConvergenceError
+from ..errors import ConvergenceError, InvalidParameterError
 from ..params import ParachuteParams
 from . import kernels
 from .canopy import CanopyShape
@@ -67,10 +67,23 @@ class RigidEquilibrium:
     residual: float
 
 
+#: the static depth's bracket is widened by halving or doubling at most this many times
+_MAX_BRACKET_STEPS = 60
+
+
+def _cargo_weight(params: ParachuteParams) -> float:
+    """m_c g (N): a static equilibrium needs a cargo that loads the cords."""
+    if params.gravity <= 0.0:
+        raise InvalidParameterError("gravity", params.gravity,
+                                    "must be > 0 for a static equilibrium (the cargo's weight "
+                                    "is what loads the cords)")
+    return params.cargo_mass * params.gravity
+
+
 def rigid_equilibrium(params: ParachuteParams) -> RigidEquilibrium:
     """Static equilibrium with a straight rigid rod, tips at (+-L/2, 0) (Eq. 10)."""
     half, h0, k = params.half_length, params.cord_rest_length, params.cord_stiffness
-    weight = params.cargo_mass * params.gravity
+    weight = _cargo_weight(params)
 
     def balance(theta):
         h = half / math.sin(theta)
@@ -106,7 +119,7 @@ def equilibrium(params: ParachuteParams) -> StaticEquilibrium:
     (T = k (h - h0) with h from the deformed tip); the depth is then found by bracketing the
     cargo balance m_c g = 2 T cos(theta) (Eq. 2).
     """
-    weight = params.cargo_mass * params.gravity
+    weight = _cargo_weight(params)
     warm = [np.zeros(params.nodes_per_half - 1)]
 
     def balance(depth):
@@ -119,10 +132,20 @@ def equilibrium(params: ParachuteParams) -> StaticEquilibrium:
     rigid = rigid_equilibrium(params)
     lo = -0.5 * rigid.cargo_position[1]
     hi = -1.5 * rigid.cargo_position[1] + params.rod_length
-    while balance(lo) > 0.0:
+    for _ in range(_MAX_BRACKET_STEPS):
+        if not balance(lo) > 0.0:
+            break
         lo *= 0.5
-    while balance(hi) < 0.0:
+    else:
+        raise ConvergenceError(f"static: no cargo depth below {lo:.3g} m leaves the cords' "
+                               "pull under the weight")
+    for _ in range(_MAX_BRACKET_STEPS):
+        if not balance(hi) < 0.0:
+            break
         hi *= 2.0
+    else:
+        raise ConvergenceError(f"static: no cargo depth up to {hi:.3g} m makes the cords' "
+                               "pull reach the weight")
     depth = brentq(balance, lo, hi, xtol=1e-13, rtol=1e-15)
     _, tension, xy = _hanging(params, warm[0], depth)
     tip = xy[-1]

@@ -227,6 +227,28 @@ def test_solver_failure_terminates_with_finite_observation(monkeypatch):
     obs, reward, terminated, _, info = env.step(np.zeros(2))
     assert terminated and "forced" in info["failure"] and np.all(np.isfinite(obs))
     assert reward == -env.failure_penalty
+    # the reward's terms in info still add up to it: the failure's term alone
+    parts = {k: v for k, v in info.items() if k.startswith("reward_")}
+    assert parts.pop("reward_failure") == reward and set(parts.values()) == {0.0}
+
+
+def test_a_non_finite_state_ends_the_episode_on_the_last_finite_observation(monkeypatch):
+    # a NaN that reaches the state (here the aerodynamic model's C_D) is never handed out
+    import dataclasses
+
+    env = ParachuteDescentEnv(aero="lumped")
+    first, info = env.reset(seed=0)
+    assert all(info[f"reward_{k}"] == 0.0 for k in ("pitch", "effort", "failure"))
+    step = env.sim.step
+
+    def nan_drag(*args, **kwargs):
+        return dataclasses.replace(step(*args, **kwargs), drag_coefficient=math.nan)
+
+    monkeypatch.setattr(env.sim, "step", nan_drag)
+    obs, reward, terminated, truncated, info = env.step(np.zeros(2))
+    assert terminated and not truncated and "non-finite" in info["failure"]
+    np.testing.assert_array_equal(obs, first)
+    assert obs.dtype == np.float32 and reward == -env.failure_penalty
 
 
 def test_bad_arguments_raise():
@@ -234,12 +256,19 @@ def test_bad_arguments_raise():
                           ({"aero": "magic"}, "aero"), ({"render_mode": "ascii"}, "render_mode"),
                           ({"reward_weights": {"pitch": -1}}, "reward_weights"),
                           ({"actuator_stroke": 2.0}, "actuator_stroke"),
+                          ({"reward_weights": {"pitch": "abc"}}, "reward_weights"),
+                          ({"reward_weights": [("pitch", 1.0)]}, "reward_weights"),
+                          ({"failure_penalty": math.nan}, "failure_penalty"),
+                          ({"failure_penalty": -1.0}, "failure_penalty"),
                           ({"inversion_limit": 0.0}, "inversion_limit"),
                           ({"inversion_seconds": -1.0}, "inversion_seconds"),
                           ({"flow_force": "friction"}, "flow_force"),
                           ({"aero": "lumped", "flow_force": "pressure"}, "flow_force")):
         with pytest.raises(InvalidParameterError, match=field):
             ParachuteDescentEnv(**kwargs).reset(seed=0)
+    # the stroke is checked by the constructor, not only at reset
+    with pytest.raises(InvalidParameterError, match="actuator_stroke"):
+        ParachuteDescentEnv(actuator_stroke=1.5)
 
 
 def test_the_flow_force_reaches_the_coupling_and_stays_deterministic():

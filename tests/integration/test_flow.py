@@ -275,6 +275,25 @@ def test_bad_inputs_raise():
         flow.advance(0.1, (1.0, 0.0), body_xy=PLATE, body_velocity=[[0.0, math.inf], [0, 0]])
     with pytest.raises(InvalidParameterError, match="speed"):
         fixed_body_history(PLATE, 0.0, 10.0)
+    for kwargs, field in (({"kick": math.nan}, "kick"), ({"kick_duration": -1.0}, "kick_duration"),
+                          ({"rng": np.random.RandomState(0)}, "rng")):
+        with pytest.raises(InvalidParameterError, match=field):
+            fixed_body_history(PLATE, 1.0, 1.0, **kwargs)
+
+
+@pytest.mark.parametrize("slow_interval", [1, 3])
+def test_a_non_finite_vortex_is_a_simulation_error_not_a_hang(slow_interval):
+    # a NaN position (here planted; in a run, a blown-up velocity) ends the step with the
+    # package's SimulationError after the advection; before, the far field's banded merging
+    # looped forever on it
+    from parachute_env.errors import SimulationError
+
+    flow = VortexFlow(PLATE, FlowConfig(slow_interval=slow_interval))
+    for _ in range(5):
+        flow.advance(0.02, (1.0, 0.0))
+    flow.free.x[2] = math.nan
+    with pytest.raises(SimulationError, match="non-finite vortex positions"):
+        flow.advance(0.02, (1.0, 0.0))
 
 
 @pytest.mark.slow

@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 
 from parachute_env import ConvergenceError, InvalidParameterError, SolverOptions
+from parachute_env.params import paper_initial_state, paper_params
 from parachute_env.simulator import Simulator
 
 
@@ -229,6 +230,25 @@ def test_command_line_table(aero, capsys):
         assert "vortices" in lines[1] and int(lines[-1].split()[-1]) > 0
 
 
+@pytest.mark.parametrize("flag, value", [("--dt", "0"), ("--seconds", "-1"), ("--every", "nan")])
+def test_command_line_refuses_bad_times(flag, value, capsys):
+    from parachute_env.__main__ import main
+
+    with pytest.raises(SystemExit):
+        main([flag, value])
+    assert flag in capsys.readouterr().err
+
+
+def test_a_bad_blas_thread_setting_names_its_variable(monkeypatch):
+    from parachute_env import threads
+
+    monkeypatch.setattr(threads, "_done", False)
+    monkeypatch.setenv("PARACHUTE_ENV_BLAS_THREADS", "many")
+    with pytest.raises(InvalidParameterError, match="PARACHUTE_ENV_BLAS_THREADS"):
+        threads.limit_blas_threads()
+    assert not threads._done  # a corrected setting is taken up at the next call
+
+
 def _descent(sim_no, dt, seconds):
     sim = Simulator.paper(sim_no)
     n = round(seconds / dt)
@@ -343,3 +363,31 @@ def test_lumped_canopy_in_a_steady_wind_drifts_at_the_wind_speed():
     assert canopy_vx == pytest.approx(2.0, rel=0.01)
     assert cargo_vx == pytest.approx(2.0, rel=0.01)
     assert windy_vy == pytest.approx(still_vy, rel=0.01)
+
+
+def test_a_non_finite_pressure_load_is_a_simulation_error_not_bad_input():
+    # an aerodynamic model's NaN load on the rod ends the step with SimulationError (which
+    # the env turns into a terminated episode), before the shape solve could reject it as
+    # an invalid parameter
+    from dataclasses import replace
+
+    from parachute_env.aero.lumped import LumpedDrag
+    from parachute_env.errors import SimulationError
+
+    class NanPressure(LumpedDrag):
+        def advance(self, dt, kinematics):
+            n = kinematics.shape.half1.shape[0]
+            bad = np.full(n, math.nan)
+            return replace(super().advance(dt, kinematics), normal_load=(bad, np.zeros(n)))
+
+    params = paper_params(1)
+    sim = Simulator(params, paper_initial_state(1), aero=NanPressure(params))
+    before = sim.state
+    with pytest.raises(SimulationError, match="normal_load"):
+        sim.step(0.1)
+    assert sim.state.time == before.time
+
+
+def test_bad_solver_options_raise():
+    with pytest.raises(InvalidParameterError, match="options"):
+        Simulator(paper_params(1), options={"ode_rtol": 1e-6})

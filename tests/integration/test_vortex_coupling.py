@@ -282,6 +282,7 @@ def test_vortex_mode_renders_the_vortices_headless():
     ({"reynolds": -60.0}, "reynolds"),
     ({"fidelity": "ultra"}, "fidelity"), ({"lateral_mass_ratio": 1.5}, "lateral_mass_ratio"),
     ({"lateral_mass_ratio": math.nan}, "lateral_mass_ratio"),
+    ({"seed": "x"}, "seed"), ({"seed": -1}, "seed"), ({"rng": np.random.RandomState(0)}, "rng"),
 ])
 def test_bad_vortex_aero_arguments_raise(kwargs, field):
     with pytest.raises(InvalidParameterError, match=field):

@@ -85,3 +85,17 @@ def test_lumped_drag_area_is_the_projected_area_along_the_stream():
         _, area = lumped_drag_area(h.half1, h.half2, h.rim_radius, psi, u[0], u[1], 1.5)
         assert area == pytest.approx(h.projected_area(stream_direction_body(kin)),
                                      rel=1e-14)
+
+
+def test_bad_shapes_raise_named_errors():
+    from parachute_env import InvalidParameterError
+
+    h = np.column_stack([np.linspace(0.0, 2.0, 5), np.zeros(5)])
+    flip = np.array([-1.0, 1.0])
+    for args, field in (((h, h * flip, 0.0), "rod_density"),
+                        ((h, h[:3] * flip, 1.0), "half2"),
+                        ((h[:, 0], -h[:, 0], 1.0), "half1"),
+                        ((h[:1], h[:1], 1.0), "half1"),
+                        ((h, np.where(h > 1.0, np.nan, h) * flip, 1.0), "half2")):
+        with pytest.raises(InvalidParameterError, match=field):
+            CanopyShape(*args)

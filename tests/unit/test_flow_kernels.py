@@ -241,6 +241,21 @@ def test_band_merging_matches_the_band_by_band_loop_bit_for_bit(rng, start):
         assert np.shares_memory(got[0], x) and np.shares_memory(got[3], history)
 
 
+@pytest.mark.parametrize("bad", [np.nan, np.inf])
+def test_band_merging_returns_with_a_non_finite_position(rng, bad):
+    # a NaN or infinite position lies in no band: the loop over the doubling bands used to
+    # run forever on it (the flow rejects such positions after its advection, below)
+    n = 200
+    x, y = rng.uniform(-20.0, 20.0, (2, n))
+    x[3] = bad
+    g = rng.standard_normal(n)
+    history = rng.standard_normal((n, 2))
+    ids = np.arange(n, dtype=np.int64)
+    got = kernels.merge_in_bands(x, y, g, history, ids, 0.0, 0.0, 1.0, 0.5)
+    assert got[0].size < n  # the finite ones merged
+    assert np.sum(~np.isfinite(got[0])) == 1  # the bad one kept as it was
+
+
 def test_self_intersection():
     assert kernels.polyline_self_intersects(np.array([[0, 0], [1, 1], [1, 0], [0, 1.0]]))
     assert not kernels.polyline_self_intersects(np.array([[0, 0], [1, 0], [1, 1], [0, 1.0]]))

@@ -78,3 +78,32 @@ def test_params_are_frozen():
     p = ParachuteParams()
     with pytest.raises(AttributeError):
         p.cargo_mass = 5.0
+
+
+def test_bools_are_not_numbers_and_seeds_are_integers():
+    from parachute_env.params import check_finite, check_seed
+
+    with pytest.raises(InvalidParameterError, match="cargo_mass"):
+        ParachuteParams(cargo_mass=True)
+    with pytest.raises(InvalidParameterError, match="x"):
+        check_finite("x", False)
+    assert check_seed("seed", None) is None and check_seed("seed", 7) == 7
+    for bad in (-1, 1.5, "3", True):
+        with pytest.raises(InvalidParameterError, match="seed"):
+            check_seed("seed", bad)
+
+
+def test_flow_config_coerces_its_numbers_and_checks_its_seed():
+    from parachute_env.flow import FlowConfig
+
+    cfg = FlowConfig(core_size=1, density=2, reynolds=60, viscosity=0, release_height=1)
+    assert all(type(getattr(cfg, name)) is float
+               for name in ("core_size", "density", "reynolds", "viscosity", "release_height"))
+    assert cfg == FlowConfig(core_size=1.0, density=2.0, reynolds=60.0, release_height=1.0)
+    # a number written as text (as YAML reads 1e-3) becomes that number
+    assert FlowConfig(core_size="0.02") == FlowConfig()
+    for kwargs, field in (({"core_size": "abc"}, "core_size"), ({"density": True}, "density"),
+                          ({"seed": "x"}, "seed"), ({"seed": -2}, "seed")):
+        with pytest.raises(InvalidParameterError, match=field):
+            FlowConfig(**kwargs)
+    assert FlowConfig(seed=None).seed is None  # fresh entropy, as numpy's own default

@@ -53,3 +53,11 @@ def test_symmetric_shape_and_cup():
     eq = equilibrium(paper_params(2))
     np.testing.assert_allclose(eq.shape.half2, eq.shape.half1 * [-1, 1])
     assert eq.shape.volume > 0.0 and eq.shape.half1[-1, 1] < 0.0
+
+
+def test_no_static_equilibrium_without_weight():
+    from parachute_env import InvalidParameterError
+
+    for solve in (rigid_equilibrium, equilibrium):
+        with pytest.raises(InvalidParameterError, match="gravity"):
+            solve(paper_params(1, gravity=0.0))
