@@ -363,7 +363,8 @@ class Simulator:
         (``SolverOptions.substep_safety``; see :meth:`substeps`).
 
         Raises InvalidParameterError for a bad dt or rest lengths, ConvergenceError if the ODE
-        or the shape iteration fails, SimulationError for a non-finite state. On an error the
+        or the shape iteration fails or the step would need ``physics.substep.MAX_SUBSTEPS``
+        (1000) substeps or more, SimulationError for a non-finite state. On an error the
         simulator returns to the state it had before the call (the aerodynamic model's own
         state excepted).
         """
@@ -390,6 +391,7 @@ class Simulator:
             if not (self._fused and type(self.aero) is LumpedDrag
                     and self._lumped_step(dt, saved_params)):
                 n = self.substeps(dt)
+                self._check_substeps(n, dt)
                 for _ in range(n):
                     self._substep(dt / n)
         except ParachuteError:
@@ -413,6 +415,15 @@ class Simulator:
         return max(least, fused.substep_count(self._flat, self._y, self._params, dt,
                                               o.substep_safety, self.params.cord_stiffness,
                                               self.params.cargo_mass))
+
+    def _check_substeps(self, n: int, dt: float):
+        """ConvergenceError if a step of dt (s) would need more substeps than the most
+        (``physics.substep.MAX_SUBSTEPS``): they would be too long for its stiffest mode."""
+        if n >= fused.MAX_SUBSTEPS:
+            raise ConvergenceError(
+                f"a step of dt={dt!r} s needs at least {fused.MAX_SUBSTEPS} substeps for its "
+                f"stiffest mode (substep_safety={self.options.substep_safety!r}): take "
+                "shorter steps")
 
     def _substep(self, dt: float):
         if not self._fused or not self._fused_substep(dt):
@@ -440,6 +451,7 @@ class Simulator:
                 self.aero.entrained_air, self._wind[0], self._wind[1], o.ode_rtol, o.ode_atol,
                 o.max_ode_substeps, o.shape_rtol, o.max_shape_iterations,
                 self.aero.params.drag_coefficient)
+        self._check_substeps(n, dt)  # the caller restores the record
         if status != fused.SUBSTEP_OK:
             self._flat[:] = saved_params
             return False

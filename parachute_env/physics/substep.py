@@ -33,8 +33,12 @@ from ..records import field_slice
 from . import dynamics as dyn
 from . import kernels
 
-__all__ = ["SUBSTEP_OK", "SUBSTEP_REDO", "body_nodes", "jump", "lumped_step",
+__all__ = ["MAX_SUBSTEPS", "SUBSTEP_OK", "SUBSTEP_REDO", "body_nodes", "jump", "lumped_step",
            "snapshot_arrays", "staggered_substep", "substep_count"]
+
+#: the most substeps :func:`substep_count` gives a step; a step that would need more is
+#: refused by the simulator (``ConvergenceError``), not taken with too long substeps
+MAX_SUBSTEPS = 1000
 
 SUBSTEP_OK = 0
 #: the kernel did not finish (ODE or shape solve failed, or a non-finite state): redo the
@@ -120,7 +124,7 @@ def substep_count(flat, y, params, dt, safety, cord_stiffness, cargo_mass):
     k2 = 2.0 * cord_stiffness
     omega2 = max(lever / flat[b + _INERTIA], k2 / cargo_mass,
                  k2 / (flat[_ROD_MASS] + flat[b + _AIR]))
-    return min(1000, max(1, math.ceil(dt * math.sqrt(omega2) / safety)))
+    return min(MAX_SUBSTEPS, max(1, math.ceil(dt * math.sqrt(omega2) / safety)))
 
 
 @njit(cache=True)

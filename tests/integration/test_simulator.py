@@ -391,3 +391,25 @@ def test_a_non_finite_pressure_load_is_a_simulation_error_not_bad_input():
 def test_bad_solver_options_raise():
     with pytest.raises(InvalidParameterError, match="options"):
         Simulator(paper_params(1), options={"ode_rtol": 1e-6})
+
+
+def test_a_step_too_long_for_its_stiffest_mode_is_refused():
+    # the substep count is capped (MAX_SUBSTEPS); a step that would need more is a
+    # ConvergenceError, on the fused lumped path and on the general one (a LumpedDrag
+    # subclass), and the simulator keeps its state
+    from parachute_env.aero.lumped import LumpedDrag
+    from parachute_env.physics.substep import MAX_SUBSTEPS
+
+    class Subclassed(LumpedDrag):
+        pass
+
+    params = paper_params(1)
+    for aero in ("lumped", Subclassed(params)):
+        sim = Simulator(params, paper_initial_state(1), aero=aero)
+        assert sim.substeps(2000.0) == MAX_SUBSTEPS and sim.substeps(0.1) < MAX_SUBSTEPS
+        before = sim.state
+        with pytest.raises(ConvergenceError, match="substeps"):
+            sim.step(2000.0)
+        assert sim.state is before
+        np.testing.assert_array_equal(sim.step(0.1).cargo_position,
+                                      Simulator.paper(1).step(0.1).cargo_position)
