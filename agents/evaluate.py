@@ -25,9 +25,10 @@ import os
 import numpy as np
 
 from parachute_env.envs import ParachuteDescentEnv
+from parachute_env.scenarios import SCENARIOS
 
 from .controllers import PassiveController, pd_for
-from .kwargs import parse_kwargs
+from .kwargs import check_env_kwargs, parse_kwargs
 
 __all__ = ["COLUMNS", "evaluate", "load_policy", "markdown_table", "record_video",
            "run_episode"]
@@ -123,7 +124,10 @@ def load_policy(run_dir: str):
     config.yml, :class:`agents.rllib.RLlibPolicy`) or an SB3 one (:class:`agents.ppo.PPOPolicy`)."""
     import yaml
 
-    with open(os.path.join(run_dir, "config.yml")) as f:
+    saved = os.path.join(run_dir, "config.yml")
+    if not os.path.exists(saved):
+        raise FileNotFoundError(f"{run_dir} is not a run folder (no config.yml)")
+    with open(saved) as f:
         backend = (yaml.safe_load(f) or {}).get("backend", "sb3")
     if backend == "rllib":
         from .rllib import RLlibPolicy
@@ -136,8 +140,10 @@ def load_policy(run_dir: str):
 
 def main(argv=None):
     parser = argparse.ArgumentParser(prog="python -m agents.evaluate", description=__doc__)
-    parser.add_argument("--episodes", type=int, default=20)
-    parser.add_argument("--scenarios", nargs="+", default=["paper1", "paper2", "random"])
+    parser.add_argument("--episodes", type=int, default=20,
+                        help="seeded episodes per controller and scenario (default 20)")
+    parser.add_argument("--scenarios", nargs="+", default=["paper1", "paper2", "random"],
+                        choices=SCENARIOS)
     parser.add_argument("--out", default=os.path.join("runs", "evaluation"))
     parser.add_argument("--seed0", type=int, default=20_000)
     parser.add_argument("--policy", default=None,
@@ -148,11 +154,19 @@ def main(argv=None):
     parser.add_argument("--video", default=None, metavar="DIR",
                         help="also record one episode per controller as MP4 into DIR")
     args = parser.parse_args(argv)
-    env_kwargs = parse_kwargs(args.env_kwargs)
-    os.makedirs(args.out, exist_ok=True)
+    if args.episodes < 1:
+        parser.error(f"--episodes must be >= 1 (got {args.episodes})")
+    if args.seed0 < 0:
+        parser.error(f"--seed0 must be >= 0 (got {args.seed0})")
+    env_kwargs = check_env_kwargs(parser, parse_kwargs(args.env_kwargs, parser=parser),
+                                  reserved=("scenario", "render_mode"))
     policies = {"passive": PassiveController(), "PD": pd_for(env_kwargs)}
     if args.policy is not None:
-        policies["PPO"] = load_policy(args.policy)
+        try:
+            policies["PPO"] = load_policy(args.policy)
+        except FileNotFoundError as exc:
+            parser.error(f"--policy: {exc}")
+    os.makedirs(args.out, exist_ok=True)
     rows = []
     for scenario in args.scenarios:
         for name, policy in policies.items():

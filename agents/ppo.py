@@ -14,6 +14,7 @@ import sys
 import yaml
 
 from parachute_env import ENV_ID
+from parachute_env.errors import InvalidParameterError
 
 __all__ = ["PPOPolicy", "build", "load_hyperparams", "load_run_config", "make_env_fn",
            "ppo_kwargs", "train"]
@@ -26,15 +27,46 @@ RUN_KEYS = ("env_kwargs", "normalize", "n_envs", "n_timesteps", "policy", "check
 _SAVED_KEYS = ("env_id", "seed", "command", "init_from", "resumed_from")
 
 
+# the run keys that count (at least 1; checkpoint_freq 0 in the RLlib YAML: no checkpoints)
+_COUNTS = {"n_timesteps": 1, "n_envs": 1, "eval_freq": 1, "checkpoint_freq": 0,
+           "num_env_runners": 0}
+
+
+def _check_run_keys(config: dict) -> dict:
+    """The run keys' values: counts are integers (5e5 or 500000.0 as 500000) of at least
+    their least value, ``normalize`` is a bool, ``env_kwargs`` a mapping; else
+    InvalidParameterError naming the key."""
+    for key, least in _COUNTS.items():
+        if key not in config:
+            continue
+        value = config[key]
+        try:
+            count = int(float(value)) if not isinstance(value, bool) else None
+        except (TypeError, ValueError):
+            count = None
+        if count is None or count != float(value) or count < least:
+            raise InvalidParameterError(key, value, f"must be an integer >= {least}")
+        config[key] = count
+    if "normalize" in config and not isinstance(config["normalize"], bool):
+        raise InvalidParameterError("normalize", config["normalize"], "must be true or false")
+    if not isinstance(config.get("env_kwargs", {}), dict):
+        raise InvalidParameterError("env_kwargs", config["env_kwargs"], "must be a mapping")
+    return config
+
+
 def load_hyperparams(env_id: str = ENV_ID, path: str = HYPERPARAMS, **overrides) -> dict:
-    """The YAML entry for ``env_id``, with overrides (``env_kwargs`` merged)."""
+    """The YAML entry for ``env_id``, with overrides (``env_kwargs`` merged); the run keys
+    checked (InvalidParameterError naming a bad one)."""
     with open(path) as f:
-        config = dict(yaml.safe_load(f)[env_id])
+        entries = yaml.safe_load(f) or {}
+    if env_id not in entries:
+        raise InvalidParameterError("env_id", env_id, f"has no entry in {path}")
+    config = dict(entries[env_id])
     env_kwargs = dict(config.get("env_kwargs") or {})
     env_kwargs.update(overrides.pop("env_kwargs", None) or {})
     config.update({k: v for k, v in overrides.items() if v is not None})
     config["env_kwargs"] = env_kwargs
-    return config
+    return _check_run_keys(config)
 
 
 def make_env_fn(env_kwargs: dict, seed: int, monitor_dir: str | None = None,
@@ -75,8 +107,9 @@ def ppo_kwargs(config: dict) -> dict:
     accepted = set(inspect.signature(PPO.__init__).parameters) - {"self", "policy", "env"}
     unknown = sorted(set(kwargs) - accepted)
     if unknown:
-        raise ValueError(f"hyperparameters {unknown} are not arguments of "
-                         f"stable_baselines3.PPO (nor run keys {RUN_KEYS})")
+        raise InvalidParameterError("hyperparams", unknown,
+                                    "not arguments of stable_baselines3.PPO (nor run keys "
+                                    f"{RUN_KEYS})")
     return kwargs
 
 
@@ -129,9 +162,19 @@ def _latest_checkpoint(run_dir: str) -> tuple[str, str | None]:
     return path, stats if os.path.exists(stats) else None
 
 
+def _steps_of(checkpoint: str) -> int:
+    """The environment steps in a checkpoint's name (``ppo_<steps>_steps.zip``)."""
+    import re
+
+    return int(re.search(r"ppo_(\d+)_steps\.zip$", checkpoint).group(1))
+
+
 def load_run_config(run_dir: str) -> tuple[dict, int]:
-    """The config and seed saved in a run folder's config.yml."""
-    with open(os.path.join(run_dir, "config.yml")) as f:
+    """The config and seed saved in a run folder: its config_resumed.yml where a resume
+    wrote one (the latest total of steps), else its config.yml."""
+    resumed = os.path.join(run_dir, "config_resumed.yml")
+    path = resumed if os.path.exists(resumed) else os.path.join(run_dir, "config.yml")
+    with open(path) as f:
         saved = yaml.safe_load(f)
     config = {k: v for k, v in saved.items() if k not in _SAVED_KEYS}
     return config, int(saved["seed"])
@@ -148,9 +191,16 @@ def train(config: dict, seed: int, run_dir: str, progress_bar: bool = True,
     from stable_baselines3.common.callbacks import CheckpointCallback, EvalCallback
     from stable_baselines3.common.vec_env import VecNormalize
 
+    config = _check_run_keys(dict(config))
+    ppo_kwargs(config)  # a typo fails here, before the run folder and its workers
     os.makedirs(run_dir, exist_ok=True)
     command = " ".join(["python", *sys.argv])
     checkpoint = _latest_checkpoint(run_dir) if resume else None
+    if checkpoint is not None and _steps_of(checkpoint[0]) >= config["n_timesteps"]:
+        raise InvalidParameterError(
+            "n_timesteps", config["n_timesteps"],
+            f"must exceed the {_steps_of(checkpoint[0])} steps of the run's newest checkpoint "
+            "to resume it (--timesteps)")
     name = "config_resumed.yml" if resume else "config.yml"
     with open(os.path.join(run_dir, name), "w") as f:
         yaml.safe_dump({"env_id": ENV_ID, "seed": seed, "command": command,
@@ -210,6 +260,8 @@ class PPOPolicy:
 
         if steps is None:
             model, stats = os.path.join(path, "model.zip"), os.path.join(path, "vecnormalize.pkl")
+            if not os.path.exists(model):
+                raise FileNotFoundError(f"no trained model (model.zip) in {path}")
         else:
             folder = os.path.join(path, "checkpoints")
             model = os.path.join(folder, f"ppo_{steps}_steps.zip")
@@ -218,6 +270,13 @@ class PPOPolicy:
                 raise FileNotFoundError(f"no checkpoint after {steps} steps in {folder}")
         self.model = PPO.load(model, device="cpu")
         self.norm = None
+        saved = os.path.join(path, "config.yml")
+        if not os.path.exists(stats) and os.path.exists(saved):
+            with open(saved) as f:
+                if (yaml.safe_load(f) or {}).get("normalize", False):
+                    raise FileNotFoundError(
+                        f"{stats} is missing: the run normalized its observations "
+                        "(normalize: true), and its policy needs the statistics")
         if os.path.exists(stats):
             # SB3's own loader, on a placeholder env with the same spaces (never stepped)
             placeholder = DummyVecEnv([make_env_fn({"aero": "lumped"}, 0)])

@@ -32,6 +32,7 @@ import numpy as np
 import yaml
 
 from parachute_env import ENV_ID
+from parachute_env.errors import SimulationError
 
 __all__ = ["HYPERPARAMS", "RLlibPolicy", "algorithm_config", "load_hyperparams", "scaled_env",
            "train"]
@@ -122,7 +123,14 @@ def train(config: dict, seed: int, run_dir: str, address: str | None = None,
             while steps < total:
                 result = algo.train()
                 iteration += 1
-                steps = int(result.get("num_env_steps_sampled_lifetime", steps))
+                if "num_env_steps_sampled_lifetime" not in result:
+                    raise SimulationError("RLlib's training result has no "
+                                          "num_env_steps_sampled_lifetime: the steps cannot "
+                                          "be counted (another RLlib API?)")
+                before, steps = steps, int(result["num_env_steps_sampled_lifetime"])
+                if steps <= before:
+                    raise SimulationError(f"RLlib iteration {iteration} sampled no "
+                                          f"environment steps ({steps} in all)")
                 ret = result.get("env_runners", {}).get("episode_return_mean", float("nan"))
                 elapsed = time.perf_counter() - t0
                 writer.writerow([iteration, steps, ret, f"{elapsed:.3f}",

@@ -1,5 +1,4 @@
-"""Train the SB3 PPO baseline on ParachuteDescent-v0 (``python train.py`` or
-``parachute-train``).
+"""Train the SB3 PPO baseline on ParachuteDescent-v0 (python train.py, parachute-train).
 
 Run:  python train.py [--timesteps N] [--seed S] [--n-envs K] [--env-kwargs key=value ...]
                       [--out DIR] [--init-from RUN_DIR] [--resume RUN_DIR]
@@ -11,6 +10,10 @@ Hyperparameters come from ``agents/hyperparams/ppo.yml`` (RL Zoo style); the opt
 them. The run folder (default ``runs/ppo_<seed>``) keeps config.yml (resolved config, seed,
 command line), model.zip, vecnormalize.pkl, checkpoints, the evaluation log, monitor logs, a
 learning-curve PNG and an evaluation table against the passive and PD controllers.
+
+Seeds: the training envs take seed, ..., seed + n_envs - 1, the checkpoint selection's
+evaluation seed + 10000, the final table 20000 on; so seed + n_envs <= 10000 keeps the
+three apart.
 """
 
 from __future__ import annotations
@@ -21,7 +24,10 @@ import os
 
 import numpy as np
 
-from .kwargs import parse_kwargs
+from .kwargs import check_env_kwargs, parse_kwargs
+
+#: the training seeds stay below it (the checkpoint selection evaluates from it on)
+SEED_LIMIT = 10_000
 
 
 def learning_curve(run_dir: str, path: str):
@@ -45,28 +51,46 @@ def learning_curve(run_dir: str, path: str):
     plt.close(fig)
 
 
-def _hyperparams(items) -> dict:
+def _hyperparams(parser, items) -> dict:
     """``--hyperparams key=value ...``: YAML overrides; run keys that have their own option
-    are refused so that one setting has one owner."""
-    out = parse_kwargs(items, option="--hyperparams")
-    owned = {"env_kwargs": "--env-kwargs", "n_timesteps": "--timesteps", "n_envs": "--n-envs"}
+    (or that the run sets itself) are refused so that one setting has one owner."""
+    out = parse_kwargs(items, option="--hyperparams", parser=parser)
+    owned = {"env_kwargs": "--env-kwargs", "n_timesteps": "--timesteps", "n_envs": "--n-envs",
+             "seed": "--seed", "device": "the run (cpu)", "verbose": "the run (0)"}
     for key in out:
         if key in owned:
-            raise SystemExit(f"--hyperparams: set {key} with {owned[key]}")
+            parser.error(f"--hyperparams: {key} is set by {owned[key]}")
     return out
+
+
+def _check_counts(parser, args):
+    """The counts of the command line: positive, or >= 0 where 0 means none."""
+    for name, value, least in (("--timesteps", args.timesteps, 1), ("--n-envs", args.n_envs, 1),
+                               ("--eval-episodes", args.eval_episodes, 0),
+                               ("--seed", args.seed, 0), ("--env-runners", args.env_runners, 0),
+                               ("--threads-per-runner", args.threads_per_runner, 1)):
+        if value is not None and value < least:
+            parser.error(f"{name} must be >= {least} (got {value})")
 
 
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--timesteps", type=int, default=None)
-    parser.add_argument("--seed", type=int, default=0)
-    parser.add_argument("--n-envs", type=int, default=None)
-    parser.add_argument("--env-kwargs", nargs="*", default=None)
+    parser.add_argument("--timesteps", type=int, default=None,
+                        help="environment steps in all (default: the YAML's n_timesteps)")
+    parser.add_argument("--seed", type=int, default=None,
+                        help="the run's seed (default 0; seed + n_envs <= 10000)")
+    parser.add_argument("--n-envs", type=int, default=None,
+                        help="parallel envs (default: the YAML's n_envs)")
+    parser.add_argument("--env-kwargs", nargs="*", default=None, metavar="KEY=VALUE",
+                        help="arguments of the env, e.g. aero=lumped scenario=paper2")
     parser.add_argument("--hyperparams", nargs="*", default=None, metavar="KEY=VALUE",
                         help="override entries of the YAML (e.g. gamma=0.995 n_steps=2048), "
-                             "as RL Zoo's option of the same name")
-    parser.add_argument("--out", default=None)
-    parser.add_argument("--eval-episodes", type=int, default=5)
+                             "like RL Zoo's option of the same name (here key=value)")
+    parser.add_argument("--out", default=None,
+                        help="run folder (default runs/ppo_<seed>, runs/rllib_ppo_<seed>)")
+    parser.add_argument("--eval-episodes", type=int, default=5,
+                        help="episodes per controller and scenario of the final table "
+                             "(default 5; 0: none)")
     parser.add_argument("--init-from", default=None,
                         help="run folder to fine-tune from (model.zip, vecnormalize.pkl)")
     parser.add_argument("--resume", default=None, metavar="RUN_DIR",
@@ -80,25 +104,57 @@ def main(argv=None):
                              "a local Ray")
     parser.add_argument("--env-runners", type=int, default=None,
                         help="rllib: env runners (parallel workers)")
-    parser.add_argument("--threads-per-runner", type=int, default=1,
+    parser.add_argument("--threads-per-runner", type=int, default=None,
                         help="rllib: numba threads per env runner (default 1)")
     args = parser.parse_args(argv)
+    _check_counts(parser, args)
     if args.backend == "rllib":
-        return _train_rllib(args)
+        return _train_rllib(parser, args)
+    given = [name for name, value in (("--address", args.address),
+                                      ("--env-runners", args.env_runners),
+                                      ("--threads-per-runner", args.threads_per_runner))
+             if value is not None]
+    if given:
+        parser.error(f"{', '.join(given)}: options of --backend rllib")
+
+    from parachute_env.errors import InvalidParameterError
 
     from .ppo import PPOPolicy, load_hyperparams, load_run_config, train
 
     if args.resume is not None:
+        given = [name for name, value in (("--seed", args.seed), ("--n-envs", args.n_envs),
+                                          ("--env-kwargs", args.env_kwargs),
+                                          ("--hyperparams", args.hyperparams),
+                                          ("--out", args.out), ("--init-from", args.init_from))
+                 if value is not None]
+        if given:
+            parser.error(f"--resume continues a run with its own config and seed: "
+                         f"{', '.join(given)} cannot change it (only --timesteps can)")
         run_dir = args.resume
-        config, seed = load_run_config(run_dir)
+        try:
+            config, seed = load_run_config(run_dir)
+        except FileNotFoundError as exc:
+            parser.error(f"--resume: {exc}")
         if args.timesteps is not None:
             config["n_timesteps"] = args.timesteps
         args.seed = seed
     else:
-        config = load_hyperparams(n_timesteps=args.timesteps, n_envs=args.n_envs,
-                                  env_kwargs=parse_kwargs(args.env_kwargs),
-                                  **_hyperparams(args.hyperparams))
+        args.seed = 0 if args.seed is None else args.seed
+        try:
+            config = load_hyperparams(n_timesteps=args.timesteps, n_envs=args.n_envs,
+                                      env_kwargs=parse_kwargs(args.env_kwargs, parser=parser),
+                                      **_hyperparams(parser, args.hyperparams))
+        except InvalidParameterError as exc:
+            parser.error(str(exc))
+        check_env_kwargs(parser, config["env_kwargs"])
+        if args.seed + int(config["n_envs"]) > SEED_LIMIT:
+            parser.error(f"--seed {args.seed} with {config['n_envs']} envs reaches the "
+                         f"checkpoint selection's seeds ({SEED_LIMIT} on): seed + n_envs "
+                         f"must be <= {SEED_LIMIT}")
         run_dir = args.out or os.path.join("runs", f"ppo_{args.seed}")
+        if os.path.exists(os.path.join(run_dir, "config.yml")):
+            parser.error(f"{run_dir} holds a run already (config.yml): continue it with "
+                         "--resume, or choose another --out")
     try:
         import rich  # noqa: F401
         import tqdm  # noqa: F401
@@ -106,8 +162,11 @@ def main(argv=None):
         progress = True
     except ImportError:
         progress = False
-    train(config, args.seed, run_dir, progress_bar=progress, init_from=args.init_from,
-          resume=args.resume is not None)
+    try:
+        train(config, args.seed, run_dir, progress_bar=progress, init_from=args.init_from,
+              resume=args.resume is not None)
+    except InvalidParameterError as exc:
+        parser.error(str(exc))
     learning_curve(run_dir, os.path.join(run_dir, "learning_curve.png"))
     if args.eval_episodes > 0:
         write_evaluation(run_dir, config, "PPO", PPOPolicy(run_dir), args.eval_episodes)
@@ -132,16 +191,22 @@ def write_evaluation(run_dir: str, config: dict, name: str, policy, episodes: in
     print(table)
 
 
-def _train_rllib(args):
+def _train_rllib(parser, args):
+    given = [name for name, value in (("--resume", args.resume), ("--init-from", args.init_from),
+                                      ("--hyperparams", args.hyperparams),
+                                      ("--n-envs", args.n_envs)) if value is not None]
+    if given:
+        parser.error(f"{', '.join(given)}: options of the SB3 backend (RLlib's settings are "
+                     "in agents/hyperparams/ppo_rllib.yml and --env-runners)")
     from .rllib import RLlibPolicy, load_hyperparams, train
 
-    if args.resume is not None or args.init_from is not None:
-        raise SystemExit("train.py: --resume and --init-from are SB3 options")
+    args.seed = 0 if args.seed is None else args.seed
     config = load_hyperparams(n_timesteps=args.timesteps, num_env_runners=args.env_runners,
-                              env_kwargs=parse_kwargs(args.env_kwargs))
+                              env_kwargs=parse_kwargs(args.env_kwargs, parser=parser))
+    check_env_kwargs(parser, config["env_kwargs"])
     run_dir = args.out or os.path.join("runs", f"rllib_ppo_{args.seed}")
     train(config, args.seed, run_dir, address=args.address,
-          threads_per_runner=args.threads_per_runner)
+          threads_per_runner=1 if args.threads_per_runner is None else args.threads_per_runner)
     if args.eval_episodes > 0:
         write_evaluation(run_dir, config, "PPO (RLlib)", RLlibPolicy(run_dir),
                          args.eval_episodes)

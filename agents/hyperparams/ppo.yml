@@ -1,4 +1,6 @@
-# PPO hyperparameters, RL Zoo style: keyed by env id.
+# PPO hyperparameters, RL Zoo style: keyed by env id. Run keys beside PPO's arguments:
+# env_kwargs, normalize, n_envs, n_timesteps, policy and the optional eval_freq and
+# checkpoint_freq (in environment steps; defaults 20000 and 100000).
 ParachuteDescent-v0:
   env_kwargs:
     scenario: random

@@ -1,6 +1,7 @@
 # PPO hyperparameters for Ray RLlib (python train.py --backend rllib), keyed by env id.
 # The run keys (env_kwargs, n_timesteps, num_env_runners, rollout_fragment_length,
 # checkpoint_freq, fcnet_hiddens) set up the run; the others go to PPOConfig.training.
+# checkpoint_freq counts training iterations (0: no checkpoints but the final one).
 # Close to agents/hyperparams/ppo.yml (SB3): gamma, lambda, clip, learning rate, epochs,
 # a 64-64 network.
 ParachuteDescent-v0:

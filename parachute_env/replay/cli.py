@@ -17,6 +17,7 @@ from __future__ import annotations
 import argparse
 import csv
 import json
+import math
 import sys
 import time
 from pathlib import Path
@@ -119,8 +120,10 @@ def main(argv=None) -> int:
                         help="CSV with columns t, a1, a2 (commands in [-1, 1])")
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
     args = parser.parse_args(argv)
-    if not args.seconds > 0:
-        parser.error("--seconds must be > 0")
+    if not (math.isfinite(args.seconds) and args.seconds > 0):
+        parser.error(f"--seconds must be a finite number > 0 (got {args.seconds})")
+    if Path(args.out).exists() and not Path(args.out).is_dir():
+        parser.error(f"--out {args.out} is a file, not a folder")
     scenarios = ("paper1", "paper2") if args.scenario == "all" else (args.scenario,)
     couplings = ("quasi_steady", "unsteady") if args.coupling == "both" else (args.coupling,)
     for sc in scenarios:

@@ -46,7 +46,9 @@ class Run:
 
 def load_actions(path) -> tuple[np.ndarray, np.ndarray]:
     """Read a CSV with columns t, a1, a2 (s, and the two commands in [-1, 1]). Returns
-    (t, actions (n, 2)), sorted by time."""
+    (t, actions (n, 2)), sorted by time. A short row, a non-finite value or a command
+    outside [-1, 1] (the env would clip it, and the time series would record what it did
+    not do) raises InvalidParameterError naming the file."""
     try:
         with open(path, newline="") as fh:
             reader = csv.DictReader(fh)
@@ -54,7 +56,12 @@ def load_actions(path) -> tuple[np.ndarray, np.ndarray]:
             if missing:
                 raise InvalidParameterError("actions", str(path),
                                             f"CSV lacks the columns {sorted(missing)}")
-            rows = [(float(r["t"]), float(r["a1"]), float(r["a2"])) for r in reader]
+            rows = []
+            for r in reader:
+                if None in (r["t"], r["a1"], r["a2"]):
+                    raise InvalidParameterError("actions", str(path),
+                                                f"row {reader.line_num} is short: {r}")
+                rows.append((float(r["t"]), float(r["a1"]), float(r["a2"])))
     except (OSError, ValueError) as exc:
         raise InvalidParameterError("actions", str(path), f"cannot be read: {exc}") from None
     if not rows:
@@ -62,6 +69,11 @@ def load_actions(path) -> tuple[np.ndarray, np.ndarray]:
     data = np.array(rows)
     if not np.all(np.isfinite(data)):
         raise InvalidParameterError("actions", str(path), "has non-finite values")
+    outside = np.abs(data[:, 1:]).max()
+    if outside > 1.0:
+        raise InvalidParameterError("actions", str(path),
+                                    f"has a command of magnitude {outside:g}: commands lie in "
+                                    "[-1, 1]")
     data = data[np.argsort(data[:, 0], kind="stable")]
     return data[:, 0], data[:, 1:]
 

@@ -80,3 +80,18 @@ def test_pd_gains_follow_the_env_mode():
     assert np.array_equal(pd_for({"aero": "lumped"}).gains, LUMPED_PD_GAINS)
     assert not np.array_equal(pd_for({}).gains, LUMPED_PD_GAINS)
     assert np.array_equal(pd_for({"aero": "vortex"}).gains, pd_for().gains)
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["--episodes", "0"], "--episodes must be >= 1"),
+    (["--scenarios", "paper3"], "invalid choice"),
+    (["--env-kwargs", "scenario=paper2"], "scenario is set by this command"),
+    (["--env-kwargs", "aero=bogus"], "aero"),
+    (["--policy", "no_such_run"], "--policy"),
+])
+def test_evaluation_command_line_refuses_bad_settings_before_it_runs(argv, message, capsys,
+                                                                     tmp_path):
+    with pytest.raises(SystemExit) as exc:
+        main([*argv, "--out", str(tmp_path / "eval")])
+    assert exc.value.code == 2 and message in capsys.readouterr().err
+    assert not (tmp_path / "eval").exists()

@@ -24,15 +24,68 @@ def test_hyperparams_keyed_by_env_id_with_overrides():
         assert key in config
 
 
-def test_train_command_line_overrides_hyperparameters_with_one_owner_each():
+def test_train_command_line_overrides_hyperparameters_with_one_owner_each(capsys):
+    import argparse
+
     from agents.train import _hyperparams
 
-    assert _hyperparams(["gamma=0.995", "n_steps=2048"]) == {"gamma": 0.995, "n_steps": 2048}
-    for owned in ("n_envs=4", "n_timesteps=10", "env_kwargs={}"):
-        with pytest.raises(SystemExit, match="set "):
-            _hyperparams([owned])
-    with pytest.raises(SystemExit, match="--hyperparams: expected key=value"):
-        _hyperparams(["gamma"])
+    parser = argparse.ArgumentParser()
+    assert _hyperparams(parser, ["gamma=0.995", "n_steps=2048", "normalize=false"]) == {
+        "gamma": 0.995, "n_steps": 2048, "normalize": False}
+    for owned in ("n_envs=4", "n_timesteps=10", "env_kwargs={}", "seed=5", "device=cuda"):
+        with pytest.raises(SystemExit):
+            _hyperparams(parser, [owned])
+        assert "is set by" in capsys.readouterr().err
+    for bad, message in ((["gamma"], "expected key=value"), (["gamma=1", "gamma=2"], "twice")):
+        with pytest.raises(SystemExit):
+            _hyperparams(parser, bad)
+        assert message in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["--timesteps", "0"], "--timesteps must be >= 1"),
+    (["--n-envs", "0"], "--n-envs must be >= 1"),
+    (["--eval-episodes", "-1"], "--eval-episodes must be >= 0"),
+    (["--seed", "9999"], "seed + n_envs must be <= 10000"),
+    (["--env-kwargs", "foo=1"], "--env-kwargs"),
+    (["--env-kwargs", "aero=bogus"], "aero"),
+    (["--hyperparams", "normalize=maybe"], "normalize"),
+    (["--hyperparams", "gama=0.99"], "not arguments of stable_baselines3.PPO"),
+    (["--address", "auto"], "options of --backend rllib"),
+    (["--backend", "rllib", "--n-envs", "2"], "options of the SB3 backend"),
+    (["--resume", "somewhere", "--seed", "3"], "--resume continues a run"),
+    (["--resume", "no_such_run"], "--resume"),
+])
+def test_train_command_line_refuses_bad_settings_before_it_starts(argv, message, capsys,
+                                                                  tmp_path):
+    from agents.train import main
+
+    with pytest.raises(SystemExit) as exc:
+        main([*argv, "--out", str(tmp_path / "run")] if "--resume" not in argv else argv)
+    assert exc.value.code == 2 and message in capsys.readouterr().err
+    assert not (tmp_path / "run").exists()  # nothing written
+
+
+def test_train_command_line_does_not_start_a_run_over_another(capsys, tmp_path):
+    from agents.train import main
+
+    (tmp_path / "config.yml").write_text("seed: 0\n")
+    with pytest.raises(SystemExit):
+        main(["--out", str(tmp_path)])
+    assert "holds a run already" in capsys.readouterr().err
+
+
+def test_run_keys_are_checked_with_named_errors():
+    from parachute_env.errors import InvalidParameterError
+
+    assert load_hyperparams(n_timesteps="5e5")["n_timesteps"] == 500_000
+    for overrides, field in (({"n_timesteps": 0}, "n_timesteps"), ({"n_envs": 1.5}, "n_envs"),
+                             ({"eval_freq": -1}, "eval_freq"), ({"normalize": "no"}, "normalize"),
+                             ({"checkpoint_freq": "often"}, "checkpoint_freq")):
+        with pytest.raises(InvalidParameterError, match=field):
+            load_hyperparams(**overrides)
+    with pytest.raises(InvalidParameterError, match="env_id"):
+        load_hyperparams("CartPole-v1")
 
 
 @pytest.mark.slow
@@ -169,6 +222,12 @@ def test_training_resumes_from_its_checkpoint(tmp_path):
     assert len(_curve(run)) > before  # the learning curve continues
     saved = yaml.safe_load(open(os.path.join(run, "config_resumed.yml")))
     assert saved["resumed_from"].endswith("ppo_256_steps.zip")
+    # the resumed config is the run's config now, and a finished run is not resumed again
+    assert load_run_config(run)[0]["n_timesteps"] == 512
+    from parachute_env.errors import InvalidParameterError
+
+    with pytest.raises(InvalidParameterError, match="n_timesteps"):
+        train(config, seed, run, progress_bar=False, resume=True)
     # a checkpoint is a policy too (benchmarks/learning_curves.py evaluates each one)
     early = PPOPolicy(run, steps=256)
     obs = ParachuteDescentEnv(aero="lumped").reset(seed=0)[0]

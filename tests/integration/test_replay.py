@@ -139,3 +139,24 @@ def test_a_bad_actions_file_is_a_clear_error(tmp_path, capsys):
     assert exc.value.code == 2
     err = capsys.readouterr().err
     assert "actions" in err and "t" in err and "a1" in err
+
+
+@pytest.mark.parametrize("text, message", [("t,a1,a2\n0,0.5\n", "is short"),
+                                           ("t,a1,a2\n0,0.5,2\n", "magnitude 2"),
+                                           ("t,a1,a2\n0,nan,0\n", "non-finite")])
+def test_actions_files_with_short_rows_or_commands_beyond_the_bounds_are_refused(
+        tmp_path, text, message):
+    from parachute_env import InvalidParameterError
+    from parachute_env.replay.run import load_actions
+
+    path = tmp_path / "actions.csv"
+    path.write_text(text)
+    with pytest.raises(InvalidParameterError, match=message):
+        load_actions(path)
+
+
+@pytest.mark.parametrize("seconds", ["inf", "0", "nan"])
+def test_replay_refuses_a_duration_that_is_not_finite_and_positive(seconds, capsys, tmp_path):
+    with pytest.raises(SystemExit) as exc:
+        main(["--seconds", seconds, "--out", str(tmp_path / "o")])
+    assert exc.value.code == 2 and "--seconds" in capsys.readouterr().err
