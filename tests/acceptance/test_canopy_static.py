@@ -86,3 +86,30 @@ def test_static_coefficients_refuse_bad_input():
         static_coefficients(_initial_shape(), math.nan)
     with pytest.raises(InvalidParameterError, match="force"):
         static_coefficients(_initial_shape(), 0.0, force="friction")
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("alpha_deg", [60.0, -60.0])
+def test_a_flat_plate_through_the_wind_frame_meets_the_stalled_plate_fit(alpha_deg):
+    # the frame of static_coefficients against published data: the straight rod (a flat
+    # plate along the body x axis) at alpha = +-60 deg sees the wind at 30 deg of incidence,
+    # so its normal force on the chord, C_N = |C| c / chord = |C| sin(30 deg), is the
+    # stalled plate's (Lindenburg's fit to Hoerner's 2D data, 1.28; within the 15 % of
+    # tests/acceptance/test_flow_bodies.py, whose standalone plate gives 1.16), and its
+    # lift along e = (-cos alpha, sin alpha) has the sign of alpha: the force is normal to
+    # the plate, toward +y for a wind with a +y component
+    import sys
+    from pathlib import Path
+
+    import numpy as np
+
+    sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "benchmarks"))
+    from flow_bodies import lindenburg
+
+    plate = np.column_stack([np.linspace(-20.0, 20.0, 41), np.zeros(41)])
+    r = static_coefficients(plate, math.radians(alpha_deg), duration=60.0, average_from=20.0,
+                            seed=0)
+    assert r["width"] == pytest.approx(0.5, rel=1e-9)  # chord sin(30 deg)
+    cn = math.hypot(r["cd"], r["cl"]) * 0.5
+    assert cn == pytest.approx(lindenburg(30.0), rel=0.15)
+    assert math.copysign(1.0, r["cl"]) == math.copysign(1.0, alpha_deg)

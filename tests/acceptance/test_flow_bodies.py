@@ -39,8 +39,9 @@ def _mean_loads(body, duration=60.0, start=20.0, seed=0):
 
 
 def test_normal_plate_drag_in_the_experimental_range_over_a_short_window():
-    # the default suite's check (about 4 s): [10, 30] c/U, inside 1.9-2.2 (experiment
-    # 1.98-2.05, Fage & Johansen 1927; Hoerner)
+    # the calibration's own body (EFFECTIVE_REYNOLDS was fitted on it), so a check that the
+    # calibration holds, not a prediction: the default suite's check (about 4 s), [10, 30]
+    # c/U, inside 1.9-2.2 (experiment 1.98-2.05, Fage & Johansen 1927; Hoerner)
     cd, cl, _ = _mean_loads(plate(90, n=2), duration=30.0, start=10.0)
     assert 1.9 <= cd <= 2.2
     assert abs(cl) < 0.2

@@ -393,3 +393,37 @@ def test_the_pressures_acceleration_reaction_is_the_impulses_added_mass(config, 
     scale = np.abs(mass).max()
     np.testing.assert_allclose(-np.vstack([force, moment]), mass, rtol=0.0,
                                atol=tolerance * scale)
+
+
+def test_the_random_walk_diffuses_like_the_heat_equation():
+    # Chorin's random walk: each step displaces a vortex by a Gaussian of variance 2 nu dt
+    # per component, so that a cloud's circulation-weighted second moment grows by 4 nu t,
+    # as the heat equation's (the Lamb-Oseen vortex's) does; 200k draws: the variance to
+    # about 0.6 % (three standard errors), the components uncorrelated
+    flow = VortexFlow(PLATE, edges(viscosity=1e-3, diffusion="random_walk"))
+    flow.viscosity, dt = 2.5e-3, 0.04
+    walk = flow._walk(dt, 200_000)
+    assert walk.shape == (200_000, 2)
+    np.testing.assert_allclose(walk.var(axis=0), 2.0 * flow.viscosity * dt, rtol=0.01)
+    assert abs(np.corrcoef(walk.T)[0, 1]) < 0.01
+    np.testing.assert_allclose(walk.mean(axis=0), 0.0, atol=4 * math.sqrt(2e-4 / 200_000))
+    # many steps: the second moment of a cloud started at one point grows by 4 nu t
+    steps = [flow._walk(dt, 20_000) for _ in range(25)]
+    spread = np.sum(np.sum(steps, axis=0) ** 2, axis=1).mean()
+    assert spread == pytest.approx(4.0 * flow.viscosity * 25 * dt, rel=0.03)
+    # without viscosity, or with another diffusion, no walk
+    flow.viscosity = 0.0
+    assert flow._walk(dt, 10) is None
+
+
+def test_core_spreading_grows_the_cores_by_4_nu_dt():
+    # the deterministic alternative (diffusion="core_spreading"): delta^2 += 4 nu dt per step,
+    # the Lamb-Oseen core's growth; no random walk
+    nu, dt = 1e-3, 0.04
+    flow = VortexFlow(PLATE, edges(viscosity=nu, diffusion="core_spreading"))
+    flow.advance(dt, (1.0, 0.0))
+    start = flow._delta2
+    for _ in range(10):
+        flow.advance(dt, (1.0, 0.0))
+    assert flow._delta2 == pytest.approx(start + 4.0 * nu * 10 * dt, rel=1e-12)
+    assert flow._walk(dt, 5) is None

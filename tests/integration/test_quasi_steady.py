@@ -66,15 +66,18 @@ def test_a_held_plate_gives_the_standalone_flows_coefficients():
         assert loads.drag_area == pytest.approx(loads.drag_coefficient * loads.projected_area,
                                                 rel=1e-12)
         assert loads.added_mass is None
-    cd = [loads.cd for loads, _ in standalone_flow(p, kin, 1000 + 500)]
-    standalone = np.array(cd[1000:]).reshape(5, 100).mean(axis=1)
-    np.testing.assert_allclose(cd2, standalone, rtol=1e-9)
-    # the pressure on the rod is the flow's pressure coefficient times the current q: its
-    # integral over the width is the 2D pressure drag
+    flows = [(loads.cd, loads.cd_pressure) for loads, _ in standalone_flow(p, kin, 1000 + 500)]
+    cd, cd_pressure = np.array(flows[1000:]).T
+    np.testing.assert_allclose(cd2, cd.reshape(5, 100).mean(axis=1), rtol=1e-9)
+    # the pressure on the rod is the flow's mean pressure-jump coefficient over the step's
+    # iterations times the current q: on this plate normal to the stream its integral over
+    # the panels is the step's mean 2D pressure drag, an identity (to rounding)
+    length = 2 * p.half_length
     q = 0.5 * p.air_density * 2.0**2
-    s, dp = aero.pressure_profile(SimpleNamespace(canopy_velocity=kin.velocity, pitch=0.0))
-    force_2d = np.sum(dp * np.gradient(s))  # N/m
-    assert force_2d / (q * 2 * p.half_length) == pytest.approx(cd2[-1], rel=0.15)
+    _, dp = aero.pressure_profile(SimpleNamespace(canopy_velocity=kin.velocity, pitch=0.0))
+    panels = np.hypot(*np.diff(aero.flow.nodes, axis=0).T) * length  # m
+    force_2d = np.sum(dp * panels)  # N/m
+    assert abs(force_2d) / (q * length) == pytest.approx(cd_pressure[-100:].mean(), rel=1e-9)
 
 
 @pytest.fixture(scope="module")

@@ -413,3 +413,45 @@ def test_a_step_too_long_for_its_stiffest_mode_is_refused():
         assert sim.state is before
         np.testing.assert_array_equal(sim.step(0.1).cargo_position,
                                       Simulator.paper(1).step(0.1).cargo_position)
+
+
+def test_linear_momentum_with_an_added_mass_tensor_is_conserved():
+    # no gravity, no air of the mechanics' own (no drag, no entrained air): a model that
+    # only adds a constant, symmetric, coupled added-mass tensor A (inertial axes, about O)
+    # leaves the total linear momentum, the bodies' plus the air's A[:2] (V - wind, omega),
+    # constant; a Runge-Kutta step keeps such a linear invariant exactly, and the jumps
+    # carry A w through, so to rounding (the mechanics' own momentum alone is not constant)
+    from parachute_env.aero import Aerodynamics, AeroLoads
+
+    tensor = np.array([[2000.0, 300.0, 500.0], [300.0, 3000.0, -400.0],
+                       [500.0, -400.0, 8.0e4]])
+    assert np.all(np.linalg.eigvalsh(tensor) > 0.0)
+
+    class HeldAir(Aerodynamics):
+        name = "held air"
+        entrained_air = False
+
+        def __init__(self, params):
+            self.params = params
+
+        def reset(self, kinematics):
+            return AeroLoads(drag_area=0.0, added_mass=tensor)
+
+        def advance(self, dt, kinematics):
+            return self.reset(kinematics)
+
+    params = paper_params(2, gravity=0.0, air_density=0.0)
+    state = paper_initial_state(2).replace(cargo_velocity=(3.0, -1.0), pitch_rate=0.2)
+    sim = Simulator(params, state, aero=HeldAir(params))
+
+    def total():
+        st = sim.state
+        w = np.array([*(st.canopy_velocity - params.wind), st.pitch_rate])
+        return sim.momentum() + tensor[:2] @ w
+
+    p0, own0 = total(), sim.momentum()
+    scale = params.cargo_mass * 3.0
+    for _ in range(200):
+        sim.step(0.1)
+        np.testing.assert_allclose(total(), p0, rtol=0, atol=1e-9 * scale)
+    assert np.max(np.abs(sim.momentum() - own0)) > 1e-3 * scale  # the air's share moved

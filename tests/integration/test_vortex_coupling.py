@@ -162,6 +162,9 @@ def test_air_inertia_lies_in_the_published_ranges_of_round_canopies():
     k_lateral = [lat for _, lat in ROUND_CANOPY_APPARENT_MASS.values() if lat]
     assert min(k_axial) <= axial.min() and axial.max() <= max(k_axial)
     assert min(k_lateral) <= lateral.min() and lateral.max() <= max(k_lateral)
+    # the lateral is at least lateral_mass_ratio (0.5) times the axial by construction
+    # (apparent_mass.canopy_apparent_mass adds the air the 2D flow lacks); what this checks
+    # is that the flow's own lateral never exceeds it, so that the ratio stays the sources'
     assert np.all((lateral / axial >= 0.2 - 1e-9) & (lateral / axial <= 0.5 + 1e-9))
     assert 1.0 <= rotation.min() and rotation.max() <= 1.3
 

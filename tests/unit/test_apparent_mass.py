@@ -57,8 +57,9 @@ def test_a_flow_tensor_with_enough_lateral_mass_is_kept():
 
 
 def test_published_table_ratios():
-    # the round-canopy sources' lateral-to-axial ratios span about 1/5 to 1/2 (the issue's
-    # and Cockrell's reading of the data), potential flow's hemispherical shell 0.62
+    # a data-entry regression of the table against the sources' figures: the round-canopy
+    # sources' lateral-to-axial ratios span about 1/5 to 1/2 (the issue's and Cockrell's
+    # reading of the data: 0.58/3.2 and 0.50/0.99), potential flow's hemispherical shell 0.62
     ratios = {k: lat / ax for k, (ax, lat) in ROUND_CANOPY_APPARENT_MASS.items() if lat}
     measured = [v for k, v in ratios.items() if not k.startswith("potential")]
     assert min(measured) == pytest.approx(0.18, abs=0.01)

@@ -182,6 +182,7 @@ def test_a_flat_plate_at_incidence_given_as_many_points_runs():
     flow = VortexFlow(np.column_stack([s * np.cos(a), s * np.sin(a)]), FlowConfig.fidelity("edges"))
     for _ in range(10):
         loads = flow.advance(0.04, (1.0, 0.0))
+    # the edge shedding's count: the impulsive start's pair, then a pair a step (2 + 2 x 10)
     assert np.isfinite(loads.cd) and loads.n_vortices == 22
 
 

@@ -33,6 +33,8 @@ def test_rigid_approximation_solves_rederived_quartic():
                         / (2 * p.cord_stiffness)) ** 2
     assert lhs == pytest.approx(rhs, rel=1e-12)
     assert r.cord_length * math.sin(r.theta) == pytest.approx(p.half_length)  # Eq. (10)
+    # regression: the code's own angle for simulation 1 (17.717 deg, docs/model.md section 4;
+    # the quartic above is the physics check)
     assert math.degrees(r.theta) == pytest.approx(17.7, abs=0.05)
 
 
