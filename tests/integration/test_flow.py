@@ -158,16 +158,23 @@ def test_body_moving_through_still_air_matches_the_stream_past_a_fixed_body(conf
     # with creation="no_slip" the same random walk (same seed) in both frames
     stream = np.array([1.0, 0.1])
     fixed, moving = VortexFlow(PLATE, config), VortexFlow(PLATE, config)
+    gaps, forces = [], []
     for i in range(100):
         a = fixed.advance(0.04, stream)
         shift = -(i + 1) * 0.04 * stream
         b = moving.advance(0.04, (0.0, 0.0), body_xy=PLATE + shift,
                            body_velocity=np.tile(-stream, (2, 1)), moment_point=shift)
+        gaps.append(abs(b.moment - a.moment))
+        forces.append(math.hypot(*a.force))
+    # the impulse moment about the moving point differs by the time discretization of the
+    # angular impulse about the moving frame's far origin: at most 1-3 % of the mean force
+    # times the chord (1) at any step (measured), held to 5 %
+    assert max(gaps) <= 0.05 * np.mean(forces) * 1.0
     np.testing.assert_allclose(b.force, a.force, rtol=1e-9, atol=1e-9)
     np.testing.assert_allclose(b.pressure_moment, a.pressure_moment, rtol=1e-9)
-    # the impulse moment agrees to the step's time discretization; with the no-slip release
-    # (blobs off each face, far from the moving frame's origin) it differs by about 20 % of
-    # this near-zero moment, while the pressure moment above agrees to 1e-9
+    # so with the no-slip release (blobs off each face, far from the moving frame's origin)
+    # it differs by about 20 % of this near-zero moment, while the pressure moment above
+    # agrees to 1e-9; the edge shedding's within 5 % of it
     if config.creation == "edges":
         assert b.moment == pytest.approx(a.moment, rel=0.05)
     np.testing.assert_allclose(moving.vortices[:, :2] - shift, fixed.vortices[:, :2],
