@@ -145,8 +145,9 @@ def build(config: dict, seed: int, run_dir: str, append: bool = False):
     return model, venv, eval_env
 
 
-def _latest_checkpoint(run_dir: str) -> tuple[str, str | None]:
-    """The newest checkpoint of a run folder: (model path, VecNormalize path or None)."""
+def _latest_checkpoint(run_dir: str) -> tuple[str, str | None, int]:
+    """The newest checkpoint of a run folder: (model path, VecNormalize path or None, its
+    environment steps)."""
     import glob
     import re
 
@@ -159,14 +160,7 @@ def _latest_checkpoint(run_dir: str) -> tuple[str, str | None]:
         raise FileNotFoundError(f"no checkpoint ppo_<steps>_steps.zip in {run_dir}/checkpoints")
     steps, path = max(found)
     stats = os.path.join(run_dir, "checkpoints", f"ppo_vecnormalize_{steps}_steps.pkl")
-    return path, stats if os.path.exists(stats) else None
-
-
-def _steps_of(checkpoint: str) -> int:
-    """The environment steps in a checkpoint's name (``ppo_<steps>_steps.zip``)."""
-    import re
-
-    return int(re.search(r"ppo_(\d+)_steps\.zip$", checkpoint).group(1))
+    return path, stats if os.path.exists(stats) else None, steps
 
 
 def load_run_config(run_dir: str) -> tuple[dict, int]:
@@ -196,11 +190,11 @@ def train(config: dict, seed: int, run_dir: str, progress_bar: bool = True,
     os.makedirs(run_dir, exist_ok=True)
     command = " ".join(["python", *sys.argv])
     checkpoint = _latest_checkpoint(run_dir) if resume else None
-    if checkpoint is not None and _steps_of(checkpoint[0]) >= config["n_timesteps"]:
+    if checkpoint is not None and checkpoint[2] >= config["n_timesteps"]:
         raise InvalidParameterError(
             "n_timesteps", config["n_timesteps"],
-            f"must exceed the {_steps_of(checkpoint[0])} steps of the run's newest checkpoint "
-            "to resume it (--timesteps)")
+            f"must exceed the {checkpoint[2]} steps of the run's newest checkpoint to resume "
+            "it (--timesteps)")
     name = "config_resumed.yml" if resume else "config.yml"
     with open(os.path.join(run_dir, name), "w") as f:
         yaml.safe_dump({"env_id": ENV_ID, "seed": seed, "command": command,
@@ -209,7 +203,7 @@ def train(config: dict, seed: int, run_dir: str, progress_bar: bool = True,
                         **config}, f, sort_keys=False)
     model, venv, eval_env = build(config, seed, run_dir, append=resume)
     if checkpoint is not None:
-        path, stats = checkpoint
+        path, stats, _ = checkpoint
         if isinstance(venv, VecNormalize) and stats is not None:
             venv = VecNormalize.load(stats, venv.venv)
         model = PPO.load(path, env=venv, device="cpu")

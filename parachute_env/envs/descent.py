@@ -231,11 +231,9 @@ class ParachuteDescentEnv(gym.Env):
                                             f"keys must be among {sorted(weights)}")
             weights[key] = check_nonnegative(f"reward_weights[{key!r}]", value)
         self.reward_weights = weights
-        self.actuator_stroke = check_positive("actuator_stroke", actuator_stroke)
-        if self.actuator_stroke >= 1.0:
-            raise InvalidParameterError("actuator_stroke", actuator_stroke,
-                                        "must be < 1 (a rest length cannot reach zero)")
-        self.actuator_rate = check_positive("actuator_rate", actuator_rate)
+        # the actuator checks its stroke (> 0, < 1) and rate (> 0), named as these arguments
+        probe = RiserActuator(1.0, actuator_stroke, actuator_rate)
+        self.actuator_stroke, self.actuator_rate = probe.stroke, probe.rate
         self.cord_strain_limit = check_positive("cord_strain_limit", cord_strain_limit)
         self.failure_penalty = check_nonnegative("failure_penalty", failure_penalty)
         self.inversion_limit = check_positive("inversion_limit", inversion_limit)
