@@ -150,7 +150,9 @@ def test_smoke_vertical_velocity_increases_from_rest(sim1, coupling):
            "start from rest (docs/paper-comparison.md)")
 def test_cd_is_about_1_to_1_2_near_4_s(sim1_ensemble):
     # "near 4 s": the mean over 3.5-4.5 s, averaged over the seeds (a single sample of one
-    # run is one draw of the flow's noise: 1.16-1.30 at 4.0 s over seeds 0-5)
+    # run is one draw of the flow's noise: 1.16-1.30 at 4.0 s over seeds 0-5); "about 1 to
+    # 1.2" read as that range widened by 0.1 on each side, the paper's own noise of C_D
+    # ("of the order of 0.1", Sec. V)
     means = []
     for run, _ in sim1_ensemble:
         t, cd = run.series["t"], run.series["drag_coefficient"]
