@@ -353,9 +353,13 @@ def test_added_mass_of_a_plate_is_normal_only_and_near_the_potential_value():
 
 
 def test_added_mass_predicts_the_force_of_a_velocity_step():
-    # the loads are linear in the body velocity: a velocity step dw over dt changes the
-    # force by -M dw / dt, and the pressure jump by P dw / dt (plus the change of the steady
-    # Bernoulli term, of relative order U dt / l: a short step)
+    # the loads are linear in the body velocity: a velocity step dw = (dV, d omega) over dt
+    # changes the force (and, for the rotation, the moment about the origin) by -M dw / dt,
+    # and the pressure jump by P dw / dt (plus the change of the steady Bernoulli term, of
+    # relative order U dt / l: a short step). The translation as a change of the stream, the rotation as
+    # the body's velocity d omega e_z x r (the coupling's _rotation_velocity): the edge
+    # shedding, whose response within a step is the sheet's alone; the default method's
+    # wall also releases vorticity against the step's slip, 15-40 % more in one step
     import copy
 
     th = np.linspace(-1.0, 1.0, 31)
@@ -364,15 +368,20 @@ def test_added_mass_predicts_the_force_of_a_velocity_step():
     for _ in range(40):
         flow.advance(0.05, (0.2, 1.0))
     dt = 1e-3
-    for dw in (np.array([1e-3, 0.0, 0.0]), np.array([0.0, 1e-3, 0.0])):
+    for dw in (np.array([1e-3, 0.0, 0.0]), np.array([0.0, 1e-3, 0.0]),
+               np.array([0.0, 0.0, 1e-3])):
         a, b = copy.deepcopy(flow), copy.deepcopy(flow)
         la = a.advance(dt, (0.2, 1.0), body_xy=cup, body_velocity=np.zeros_like(cup))
-        lb = b.advance(dt, (0.2 - dw[0], 1.0 - dw[1]), body_xy=cup,
-                       body_velocity=np.zeros_like(cup))
+        spin = dw[2] * np.column_stack([-cup[:, 1], cup[:, 0]])
+        lb = b.advance(dt, (0.2 - dw[0], 1.0 - dw[1]), body_xy=cup, body_velocity=spin)
         mass, dp_unit = a.added_mass()  # the reaction of this step's solve
-        expected = -mass[:2] @ dw
-        np.testing.assert_allclose((lb.force - la.force) * dt, expected,
-                                   rtol=0.0, atol=1e-3 * np.abs(expected).max())
+        expected = -mass @ dw
+        # the moment for the rotation only: a change of the stream also turns the impulse
+        # that the moment's - U x P term weighs (0.8 % of this step's moment)
+        rows = slice(0, 3) if dw[2] else slice(0, 2)
+        got = np.array([*(lb.force - la.force), lb.moment - la.moment])[rows] * dt
+        np.testing.assert_allclose(got, expected[rows], rtol=0.0,
+                                   atol=1e-3 * np.abs(expected).max())
         expected = dp_unit @ dw
         np.testing.assert_allclose((lb.pressure_jump - la.pressure_jump) * dt, expected,
                                    rtol=0.0, atol=1e-2 * np.abs(expected).max())
