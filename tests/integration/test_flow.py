@@ -356,10 +356,11 @@ def test_added_mass_predicts_the_force_of_a_velocity_step():
     # the loads are linear in the body velocity: a velocity step dw = (dV, d omega) over dt
     # changes the force (and, for the rotation, the moment about the origin) by -M dw / dt,
     # and the pressure jump by P dw / dt (plus the change of the steady Bernoulli term, of
-    # relative order U dt / l: a short step). The translation as a change of the stream, the rotation as
-    # the body's velocity d omega e_z x r (the coupling's _rotation_velocity): the edge
-    # shedding, whose response within a step is the sheet's alone; the default method's
-    # wall also releases vorticity against the step's slip, 15-40 % more in one step
+    # relative order U dt / l: a short step). The translation as a change of the stream,
+    # the rotation as the body's velocity d omega e_z x r (the coupling's
+    # _rotation_velocity): the edge shedding, whose response within a step is the sheet's
+    # alone; the default method's wall also releases vorticity against the step's slip,
+    # 15-40 % more in one step
     import copy
 
     th = np.linspace(-1.0, 1.0, 31)
