@@ -360,7 +360,7 @@ def test_added_mass_predicts_the_force_of_a_velocity_step():
     # the rotation as the body's velocity d omega e_z x r (the coupling's
     # _rotation_velocity): the edge shedding, whose response within a step is the sheet's
     # alone; the default method's wall also releases vorticity against the step's slip,
-    # 15-40 % more in one step
+    # 13-38 % more in one step (one flow state)
     import copy
 
     th = np.linspace(-1.0, 1.0, 31)
