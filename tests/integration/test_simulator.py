@@ -91,15 +91,33 @@ def test_staggered_scheme_converges_at_second_order():
     assert np.all(orders > 1.8), (errors, orders)
 
 
+def test_a_slack_halfs_sag_converges_to_the_cantilevers_at_second_order():
+    # the half whose cord is slack is a cantilever under its own weight: its tip's error
+    # against w L^4 / (8 EI) falls four times per halving of the segments (measured 0.39,
+    # 0.093, 0.020 % at 16, 32, 64 segments)
+    errors = []
+    for n in (17, 33, 65):
+        sim = Simulator.paper(1, nodes_per_half=n)
+        sim.step(0.1, rest_lengths=(40.0, 300.0))
+        p = sim.params
+        sag = p.rod_density * p.gravity * p.half_length**4 / (8 * p.bending_stiffness)
+        errors.append(abs(-sim.canopy_shape.half2[-1, 1] / sag - 1.0))
+    orders = np.log2(np.array(errors[:-1]) / np.array(errors[1:]))
+    assert np.all(orders > 1.8), (errors, orders)
+
+
 def test_slack_cord_carries_no_force():
     sim = Simulator.paper(1)
     st = sim.step(0.1, rest_lengths=(40.0, 300.0))
     assert st.tension[1] == 0.0 and st.tension[0] > 0.0
-    # the unloaded half only sags under its own weight: small, and much less than half 1
+    # the unloaded half only sags under its own weight, a cantilever's w L^4 / (8 EI): 0.09 %
+    # above it with 32 segments (the discrete elastica's O(d^2) error; the pitch's 0.7 deg
+    # turns the weight by a relative 1e-4), held to 0.5 %
     half2 = sim.canopy_shape.half2
     p = sim.params
     sag = p.rod_density * p.gravity * p.half_length**4 / (8 * p.bending_stiffness)
-    assert abs(half2[-1, 1]) == pytest.approx(sag, rel=0.05)
+    assert half2[-1, 1] < 0.0  # downward
+    assert abs(half2[-1, 1]) == pytest.approx(sag, rel=0.005)
     for _ in range(20):
         st = sim.step(0.1)
         assert st.tension[1] == 0.0
