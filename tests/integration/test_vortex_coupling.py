@@ -375,9 +375,12 @@ def test_start_from_rest_accelerates_as_newton_with_the_air_inertia(aero):
         pull += tension * e[1] / np.linalg.norm(e)
     air = sim.loads.added_mass[1, 1] if aero == "vortex" else p.air_density * shape.volume
     a_y = (-shape.mass * p.gravity - pull) / (shape.mass + air)
+    # measured: 0.28 % (vortex) and 0.12 % (lumped) below the formula, within 0.03 % the
+    # same at steps of 0.005 and 0.0025 s, so a part of the initial acceleration that the
+    # formula leaves out (not traced), not the step's error; held to 1 % (5 % before)
     dt = 0.01
     v = sim.step(dt).canopy_velocity[1]
-    assert v / dt == pytest.approx(a_y, rel=0.05)
+    assert v / dt == pytest.approx(a_y, rel=0.01)
     if aero == "vortex":  # 28-30 t of air against 72 kg of rod: a slow start
         assert abs(a_y) < 0.05 * p.gravity
 
