@@ -374,13 +374,21 @@ def test_start_from_rest_accelerates_as_newton_with_the_air_inertia(aero):
         e = st.canopy_position + rotation(st.pitch) @ end - st.cargo_position
         pull += tension * e[1] / np.linalg.norm(e)
     air = sim.loads.added_mass[1, 1] if aero == "vortex" else p.air_density * shape.volume
-    a_y = (-shape.mass * p.gravity - pull) / (shape.mass + air)
-    # measured: 0.28 % (vortex) and 0.12 % (lumped) below the formula, within 0.03 % the
-    # same at steps of 0.005 and 0.0025 s, so a part of the initial acceleration that the
-    # formula leaves out (not traced), not the step's error; held to 1 % (5 % before)
+    force = -shape.mass * p.gravity - pull
+    a_y = force / (shape.mass + air)
     dt = 0.01
-    v = sim.step(dt).canopy_velocity[1]
-    assert v / dt == pytest.approx(a_y, rel=0.01)
+    st = sim.step(dt)
+    # O's velocity falls short of a_y dt by 0.28 % (vortex) and 0.12 % (lumped), the same
+    # at shorter steps: the rod's deformation motion (its centre of mass moving relative to
+    # O while the shape follows the changing tension) holds that share of the momentum. The
+    # canopy's whole momentum (rod, air and the tensor's A w, the cargo's taken out) grows
+    # at the force, to the step's error (0.001 % vortex, 0.03 % lumped, measured)
+    assert st.canopy_velocity[1] / dt == pytest.approx(a_y, rel=0.005)
+    momentum = sim.momentum()[1] - p.cargo_mass * st.cargo_velocity[1]
+    if aero == "vortex":
+        w = np.array([*(st.canopy_velocity - p.wind), st.pitch_rate])
+        momentum += sim.loads.added_mass[1] @ w
+    assert momentum / dt == pytest.approx(force, rel=1e-3)
     if aero == "vortex":  # 28-30 t of air against 72 kg of rod: a slow start
         assert abs(a_y) < 0.05 * p.gravity
 
