@@ -38,6 +38,19 @@ def classical_cantilever(load_parameter: float):
     return x, delta, phi0
 
 
+def buckled_cantilever(load_parameter: float):
+    """Euler's elastica of a cantilever under a dead compressive tip load along its
+    undeformed axis, above the buckling load pi^2 / 4 (Timoshenko & Gere, *Theory of
+    Elastic Stability*, the elastica): for a rod of unit length, lambda = sqrt(P L^2 / B) =
+    K(p) with p = sin(phi_tip / 2). Returns (x_tip/L, delta/L, phi_tip): the tip's position
+    along the undeformed axis, (2 E(p) - K(p)) / lambda, its transverse deflection
+    2 p / lambda, and the tip's rotation."""
+    lam = np.sqrt(float(load_parameter))
+    m = brentq(lambda m: ellipk(m) - lam, 1e-15, 1.0 - 1e-15, xtol=1e-16)  # m = p^2
+    p = np.sqrt(m)
+    return (2.0 * ellipe(m) - ellipk(m)) / lam, 2.0 * p / lam, 2.0 * np.arcsin(p)
+
+
 def discrete_potential(theta, alpha, d, b, f, w):
     """Total potential energy of the discrete cantilever with dead loads (NumPy)."""
     t = np.column_stack([np.cos(theta), np.sin(theta)])

@@ -6,7 +6,7 @@ import pytest
 from parachute_env.errors import ConvergenceError, InvalidParameterError
 from parachute_env.physics import elastica
 from parachute_env.physics.elastica import solve_cantilever
-from tests.reference import classical_cantilever, cross2
+from tests.reference import buckled_cantilever, classical_cantilever, cross2
 
 LOADS = [0.1, 0.5, 1.0, 3.0, 10.0, 30.0, 100.0, 300.0, 1000.0]
 
@@ -101,6 +101,22 @@ def test_compressive_axial_load_buckles_instead_of_staying_straight():
     assert abs(s.tip[1]) > 0.1  # the straight rod is an unstable equilibrium above pi^2/4
     s = solve_cantilever(1.0, 1.0, (-2.0, 0.0), n_nodes=64)  # below the buckling load
     assert np.allclose(s.tip, [1.0, 0.0])
+
+
+def test_the_buckled_cantilever_converges_to_eulers_elastica_at_second_order():
+    # P L^2 / B = 10 (four times the buckling load): the tip turns by 160 deg and lies
+    # behind the clamp; the discrete rod's tip against the elliptic-integral solution
+    # (x -0.3426, deflection 0.6230, tip angle 160.18 deg), its largest error (lengths in
+    # L, the angle in rad) falling four times per halving of the segments (1.1e-4 at 64)
+    x, delta, turn = buckled_cantilever(10.0)
+    errors = []
+    for n in (33, 65, 129):
+        s = solve_cantilever(1.0, 1.0, (-10.0, 0.0), n_nodes=n)
+        errors.append(max(abs(s.tip[0] - x), abs(abs(s.tip[1]) - delta),
+                          abs(abs(s.angle[-1]) - turn)))
+    orders = np.log2(np.array(errors[:-1]) / np.array(errors[1:]))
+    assert np.all(orders > 1.8), (errors, orders)
+    assert errors[1] < 5e-4
 
 
 def test_warm_start_reuses_shape_relative_to_clamp():
