@@ -158,7 +158,7 @@ def main(argv=None):
         parser.error(f"--episodes must be >= 1 (got {args.episodes})")
     if args.seed0 < 0:
         parser.error(f"--seed0 must be >= 0 (got {args.seed0})")
-    env_kwargs = check_env_kwargs(parser, parse_kwargs(args.env_kwargs, parser=parser),
+    env_kwargs = check_env_kwargs(parser, parse_kwargs(args.env_kwargs, parser),
                                   reserved=("scenario", "render_mode"))
     policies = {"passive": PassiveController(), "PD": pd_for(env_kwargs)}
     if args.policy is not None:

@@ -10,24 +10,17 @@ __all__ = ["check_env_kwargs", "parse_kwargs"]
 _WORDS = {"true": True, "false": False, "none": None, "null": None}
 
 
-def parse_kwargs(items, option: str = "--env-kwargs", parser=None) -> dict:
+def parse_kwargs(items, parser, option: str = "--env-kwargs") -> dict:
     """{key: value} from "key=value" strings; values are Python literals where they parse
     (numbers, tuples, True), true/false/none/null in any case as True/False/None, strings
-    otherwise. A malformed or repeated item is an error (``parser.error`` where a parser is
-    given)."""
-
-    def fail(message):
-        if parser is not None:
-            parser.error(message)
-        raise SystemExit(message)
-
+    otherwise. A malformed or repeated item is ``parser.error``."""
     out = {}
     for item in items or []:
         if "=" not in item:
-            fail(f"{option}: expected key=value, got {item!r}")
+            parser.error(f"{option}: expected key=value, got {item!r}")
         key, value = item.split("=", 1)
         if key in out:
-            fail(f"{option}: {key!r} given twice")
+            parser.error(f"{option}: {key!r} given twice")
         word = value.strip().lower()
         if word in _WORDS:
             out[key] = _WORDS[word]

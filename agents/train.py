@@ -54,7 +54,7 @@ def learning_curve(run_dir: str, path: str):
 def _hyperparams(parser, items) -> dict:
     """``--hyperparams key=value ...``: YAML overrides; run keys that have their own option
     (or that the run sets itself) are refused so that one setting has one owner."""
-    out = parse_kwargs(items, option="--hyperparams", parser=parser)
+    out = parse_kwargs(items, parser, option="--hyperparams")
     owned = {"env_kwargs": "--env-kwargs", "n_timesteps": "--timesteps", "n_envs": "--n-envs",
              "seed": "--seed", "device": "the run (cpu)", "verbose": "the run (0)"}
     for key in out:
@@ -142,7 +142,7 @@ def main(argv=None):
         args.seed = 0 if args.seed is None else args.seed
         try:
             config = load_hyperparams(n_timesteps=args.timesteps, n_envs=args.n_envs,
-                                      env_kwargs=parse_kwargs(args.env_kwargs, parser=parser),
+                                      env_kwargs=parse_kwargs(args.env_kwargs, parser),
                                       **_hyperparams(parser, args.hyperparams))
         except InvalidParameterError as exc:
             parser.error(str(exc))
@@ -202,7 +202,7 @@ def _train_rllib(parser, args):
 
     args.seed = 0 if args.seed is None else args.seed
     config = load_hyperparams(n_timesteps=args.timesteps, num_env_runners=args.env_runners,
-                              env_kwargs=parse_kwargs(args.env_kwargs, parser=parser))
+                              env_kwargs=parse_kwargs(args.env_kwargs, parser))
     check_env_kwargs(parser, config["env_kwargs"])
     run_dir = args.out or os.path.join("runs", f"rllib_ppo_{args.seed}")
     train(config, args.seed, run_dir, address=args.address,

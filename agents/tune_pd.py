@@ -42,7 +42,7 @@ def main(argv=None):
     args = parser.parse_args(argv)
     if args.candidates < 0:
         parser.error(f"--candidates must be >= 0 (got {args.candidates})")
-    env_kwargs = check_env_kwargs(parser, parse_kwargs(args.env_kwargs, parser=parser),
+    env_kwargs = check_env_kwargs(parser, parse_kwargs(args.env_kwargs, parser),
                                   reserved=("scenario", "render_mode"))
     rng = np.random.default_rng(0)
     best_gains = (0.0, 0.0, 0.0, 0.0)

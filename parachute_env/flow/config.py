@@ -122,10 +122,11 @@ class FlowConfig:
         for name in ("core_size", "merge_distance", "merge_cell", "far_distance", "density",
                      "release_height"):
             object.__setattr__(self, name, check_positive(name, getattr(self, name)))
-        if not 0.0 < check_finite("nascent_fraction", self.nascent_fraction) <= 1.0:
+        fraction = check_finite("nascent_fraction", self.nascent_fraction)
+        if not 0.0 < fraction <= 1.0:
             raise InvalidParameterError("nascent_fraction", self.nascent_fraction,
                                         "must lie in (0, 1]")
-        object.__setattr__(self, "nascent_fraction", float(self.nascent_fraction))
+        object.__setattr__(self, "nascent_fraction", fraction)
         object.__setattr__(self, "viscosity", check_nonnegative("viscosity", self.viscosity))
         object.__setattr__(self, "seed", check_seed("seed", self.seed))
         if self.far_distance <= self.merge_distance:
